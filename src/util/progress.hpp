@@ -1,0 +1,28 @@
+#pragma once
+// A one-line progress display for long work: "label  done/total  fps  ETA". It draws only when
+// stderr is a terminal and it is not quiet; redraws at most 10 times a second.
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace interpslam {
+
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total, bool quiet);
+  ~Progress();  // ends the line if anything was drawn
+  void update(std::size_t done);
+  void finish();
+  bool active() const { return active_; }
+  double elapsedSeconds() const;
+
+ private:
+  std::string label_;
+  std::size_t total_;
+  bool active_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace interpslam

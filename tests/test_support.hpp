@@ -1,0 +1,34 @@
+#pragma once
+// Helpers shared by the test programs.
+#include <filesystem>
+#include <string>
+
+namespace interpslam::test {
+
+// A fresh empty directory under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag = "t");
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct CommandResult {
+  int exitCode = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs the interpslam command line with the given argument string (shell syntax).
+CommandResult runCli(const std::string& args);
+
+void writeText(const std::filesystem::path& path, const std::string& text);
+std::string readText(const std::filesystem::path& path);
+
+// ../shared/data beside the checkout (may not exist: realdata tests skip then).
+std::filesystem::path sharedDataDir();
+
+}  // namespace interpslam::test

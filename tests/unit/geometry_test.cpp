@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/pinhole_camera.hpp"
+#include "geometry/se3.hpp"
+
+using namespace interpslam;
+
+TEST(SE3, InverseAndComposeAreConsistent) {
+  SE3 a(expSO3({0.1, -0.2, 0.3}), {1, 2, 3});
+  SE3 b(expSO3({-0.4, 0.05, 0.2}), {-1, 0.5, 2});
+  SE3 id = a * a.inverse();
+  EXPECT_LT((id.R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_LT(id.t.norm(), 1e-12);
+  Eigen::Vector3d p(0.3, -0.7, 1.1);
+  EXPECT_LT(((a * b) * p - a * (b * p)).norm(), 1e-12);
+}
+
+TEST(SE3, RotationAngleMatchesPaperFormula) {
+  for (double angle : {0.0, 0.01, 0.03, 0.5, 1.5, 3.0}) {
+    Eigen::Matrix3d R = expSO3(Eigen::Vector3d(1, 2, -1).normalized() * angle);
+    EXPECT_NEAR(rotationAngle(R), angle, 1e-7) << angle;
+  }
+}
+
+TEST(SE3, LogExpRoundTrip) {
+  Eigen::Vector3d w(0.3, -0.1, 0.7);
+  EXPECT_LT((logSO3(expSO3(w)) - w).norm(), 1e-12);
+}
+
+TEST(SE3, QuaternionRoundTripAndSign) {
+  SE3 a(expSO3({2.5, 0.4, -0.3}), {0, 0, 1});
+  auto q = a.quaternion();
+  EXPECT_GE(q.w(), 0.0);
+  EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+  EXPECT_LT((SE3::fromQuaternion(q, a.t).R - a.R).norm(), 1e-12);
+}
+
+TEST(SE3, ProjectToSO3FixesRoundedMatrix) {
+  Eigen::Matrix3d R = expSO3({0.2, 0.3, 0.1});
+  Eigen::Matrix3d noisy = R;
+  noisy(0, 1) += 1e-4;
+  Eigen::Matrix3d P = projectToSO3(noisy);
+  EXPECT_NEAR(P.determinant(), 1.0, 1e-12);
+  EXPECT_LT((P * P.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_LT((P - R).norm(), 1e-4);
+}
+
+TEST(SE3, InterpolateMidpoint) {
+  SE3 a(Eigen::Matrix3d::Identity(), {0, 0, 0});
+  SE3 b(expSO3({0, 0.2, 0}), {2, 0, 0});
+  SE3 m = interpolate(a, b, 0.5);
+  EXPECT_NEAR(rotationAngle(m.R), 0.1, 1e-9);
+  EXPECT_LT((m.t - Eigen::Vector3d(1, 0, 0)).norm(), 1e-12);
+}
+
+TEST(PinholeCamera, ProjectUnprojectRoundTrip) {
+  PinholeCamera cam;
+  cam.fx = 525;
+  cam.fy = 520;
+  Eigen::Vector3d X(0.3, -0.2, 2.5);
+  auto uv = cam.project(X);
+  EXPECT_LT((cam.unproject(uv, 2.5) - X).norm(), 1e-12);
+}
+
+TEST(PinholeCamera, UndistortInvertsDistortion) {
+  PinholeCamera cam;
+  cam.dist = {0.2, -0.1, 0.001, -0.002, 0.0};
+  // distort a known undistorted point by the model, then undistort it back
+  double x = 0.2, y = -0.15, r2 = x * x + y * y;
+  double radial = 1 + cam.dist[0] * r2 + cam.dist[1] * r2 * r2;
+  double xd = x * radial + 2 * cam.dist[2] * x * y + cam.dist[3] * (r2 + 2 * x * x);
+  double yd = y * radial + cam.dist[2] * (r2 + 2 * y * y) + 2 * cam.dist[3] * x * y;
+  std::vector<cv::Point2f> raw{{float(cam.fx * xd + cam.cx), float(cam.fy * yd + cam.cy)}};
+  auto und = cam.undistortPoints(raw);
+  EXPECT_NEAR(und[0].x, cam.fx * x + cam.cx, 0.05);
+  EXPECT_NEAR(und[0].y, cam.fy * y + cam.cy, 0.05);
+}
