@@ -1,24 +1,29 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per label; test files are globbed (tests/unit/*_test.cpp etc.).
-# INTERPSLAM_SOURCE_DIR / INTERPSLAM_SHARED_DIR / INTERPSLAM_CLI let tests find fixtures,
-# ../shared/data and the command-line binary.
+# One executable per test file: tests/<label>/<name>_test.cpp -> <label>_<name>, with CTest label
+# <label> (unit, e2e, realdata). INTERPSLAM_SOURCE_DIR / INTERPSLAM_SHARED_DIR / INTERPSLAM_CLI let
+# tests find fixtures, ../shared/data and the command-line binary.
 get_filename_component(shared_dir ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+add_library(interpslam_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+target_include_directories(interpslam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(interpslam_test_support PUBLIC interpslam GTest::gtest)
+target_compile_definitions(interpslam_test_support PUBLIC
+  INTERPSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  INTERPSLAM_SHARED_DIR="${shared_dir}"
+  INTERPSLAM_CLI="$<TARGET_FILE:interpslam_cli>")
+
 foreach(label unit e2e realdata)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*_test.cpp)
-  if(NOT srcs)
-    continue()
-  endif()
-  add_executable(${label}_tests ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
-  target_include_directories(${label}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${label}_tests PRIVATE interpslam GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${label}_tests PRIVATE
-    INTERPSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    INTERPSLAM_SHARED_DIR="${shared_dir}"
-    INTERPSLAM_CLI="$<TARGET_FILE:interpslam_cli>")
-  add_dependencies(${label}_tests interpslam_cli)
-  gtest_discover_tests(${label}_tests
-    PROPERTIES LABELS ${label}
-    DISCOVERY_TIMEOUT 60)
+  foreach(src ${srcs})
+    get_filename_component(name ${src} NAME_WE)
+    string(REGEX REPLACE "_test$" "" name ${name})
+    set(target ${label}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE interpslam_test_support GTest::gtest_main)
+    add_dependencies(${target} interpslam_cli)
+    gtest_discover_tests(${target}
+      PROPERTIES LABELS ${label}
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 endforeach()
