@@ -21,6 +21,7 @@ find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(Ceres 2 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
@@ -49,10 +50,18 @@ interpslam_module(geometry DEPS interpslam_util Eigen3::Eigen opencv_core opencv
 interpslam_module(io DEPS interpslam_geometry opencv_imgcodecs opencv_imgproc)
 interpslam_module(eval DEPS interpslam_io interpslam_geometry)
 interpslam_module(synth DEPS interpslam_io interpslam_geometry TBB::tbb)
+interpslam_module(features DEPS interpslam_geometry opencv_features2d opencv_imgproc TBB::tbb)
+interpslam_module(vocabulary DEPS interpslam_features)
+interpslam_module(map DEPS interpslam_features interpslam_geometry)
+interpslam_module(optim DEPS interpslam_map Ceres::ceres)
+interpslam_module(interpolation DEPS interpslam_geometry opencv_video opencv_dnn TBB::tbb)
+interpslam_module(slam DEPS interpslam_optim interpslam_map interpslam_vocabulary interpslam_interpolation
+                  interpslam_io)
 
 add_library(interpslam INTERFACE)
 target_link_libraries(interpslam INTERFACE interpslam_util interpslam_geometry interpslam_io
-                      interpslam_eval interpslam_synth)
+                      interpslam_eval interpslam_synth interpslam_features interpslam_vocabulary
+                      interpslam_map interpslam_optim interpslam_interpolation interpslam_slam)
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(interpslam_cli ${app_srcs})
