@@ -1,0 +1,580 @@
+// Evaluation module: Umeyama alignment, association, ATE, RPE, KITTI metric, reports.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+
+#include "eval/association.hpp"
+#include "eval/ate.hpp"
+#include "eval/kitti_metric.hpp"
+#include "eval/report.hpp"
+#include "eval/rpe.hpp"
+#include "geometry/se3.hpp"
+#include "geometry/umeyama.hpp"
+#include "util/error.hpp"
+
+using namespace interpslam;
+
+namespace {
+
+Eigen::Matrix3d rotZ(double a) { return expSO3({0, 0, a}); }
+
+std::vector<Eigen::Vector3d> randomPoints(std::mt19937& rng, int n, double spread = 3.0) {
+  std::normal_distribution<double> N(0.0, spread);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < n; ++i) pts.emplace_back(N(rng), N(rng), N(rng));
+  return pts;
+}
+
+// A wandering trajectory (random walk with smooth rotations), timestamps 0.1 s apart.
+Trajectory randomTrajectory(std::mt19937& rng, int n) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  Trajectory traj;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < n; ++i) {
+    traj.push_back({0.1 * i, SE3(R, p)});
+    p += Eigen::Vector3d(0.3 + 0.1 * N(rng), 0.2 * N(rng), 0.05 * N(rng));
+    R = R * expSO3({0.02 * N(rng), 0.02 * N(rng), 0.05 * N(rng)});
+  }
+  return traj;
+}
+
+Similarity knownSim3() {
+  Similarity S;
+  S.scale = 2.5;
+  S.R = expSO3(Eigen::Vector3d(0.3, -1.1, 0.7));
+  S.t = Eigen::Vector3d(4.0, -2.0, 1.5);
+  return S;
+}
+
+// Independent reference: Horn's closed form with unit quaternions (1987). R from the eigenvector of
+// the largest eigenvalue of the symmetric 4x4 matrix N; the scale as Umeyama defines it
+// (sum dst_c . R src_c / sum |src_c|^2), which is Horn's asymmetric scale.
+Similarity hornReference(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
+                         bool withScale) {
+  const double n = static_cast<double>(src.size());
+  Eigen::Vector3d ms = Eigen::Vector3d::Zero(), md = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    ms += src[i] / n;
+    md += dst[i] / n;
+  }
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < src.size(); ++i) M += (src[i] - ms) * (dst[i] - md).transpose();
+  const double Sxx = M(0, 0), Sxy = M(0, 1), Sxz = M(0, 2), Syx = M(1, 0), Syy = M(1, 1), Syz = M(1, 2),
+               Szx = M(2, 0), Szy = M(2, 1), Szz = M(2, 2);
+  Eigen::Matrix4d N;
+  N << Sxx + Syy + Szz, Syz - Szy, Szx - Sxz, Sxy - Syx,  //
+      Syz - Szy, Sxx - Syy - Szz, Sxy + Syx, Szx + Sxz,   //
+      Szx - Sxz, Sxy + Syx, -Sxx + Syy - Szz, Syz + Szy,  //
+      Sxy - Syx, Szx + Sxz, Syz + Szy, -Sxx - Syy + Szz;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(N);
+  Eigen::Vector4d q = es.eigenvectors().col(3);  // eigenvalues ascending
+  Similarity S;
+  S.R = Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized().toRotationMatrix();
+  if (withScale) {
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      num += (dst[i] - md).dot(S.R * (src[i] - ms));
+      den += (src[i] - ms).squaredNorm();
+    }
+    S.scale = num / den;
+  }
+  S.t = md - S.scale * S.R * ms;
+  return S;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- Umeyama
+
+TEST(Umeyama, RecoversKnownSim3) {
+  std::mt19937 rng(1);
+  auto src = randomPoints(rng, 50);
+  Similarity T = knownSim3();
+  std::vector<Eigen::Vector3d> dst;
+  for (const auto& p : src) dst.push_back(T * p);
+  Similarity S = alignUmeyama(src, dst, true);
+  EXPECT_NEAR(S.scale, T.scale, 1e-12);
+  EXPECT_LT((S.R - T.R).norm(), 1e-12);
+  EXPECT_LT((S.t - T.t).norm(), 1e-11);
+}
+
+TEST(Umeyama, RigidModeKeepsUnitScale) {
+  std::mt19937 rng(2);
+  auto src = randomPoints(rng, 20);
+  Similarity T = knownSim3();
+  T.scale = 1.0;
+  std::vector<Eigen::Vector3d> dst;
+  for (const auto& p : src) dst.push_back(T * p);
+  Similarity S = alignUmeyama(src, dst, false);
+  EXPECT_EQ(S.scale, 1.0);
+  EXPECT_LT((S.R - T.R).norm(), 1e-12);
+  EXPECT_LT((S.t - T.t).norm(), 1e-12);
+}
+
+TEST(Umeyama, ReflectionIsNotReturned) {
+  // dst is a mirror image of src: the best proper rotation, never a reflection.
+  std::mt19937 rng(3);
+  auto src = randomPoints(rng, 30);
+  std::vector<Eigen::Vector3d> dst;
+  for (const auto& p : src) dst.emplace_back(p.x(), p.y(), -p.z());
+  Similarity S = alignUmeyama(src, dst, true);
+  EXPECT_NEAR(S.R.determinant(), 1.0, 1e-12);
+  EXPECT_GT(S.scale, 0.0);
+}
+
+TEST(Umeyama, SinglePointIsPureTranslation) {
+  Similarity S = alignUmeyama({{1, 2, 3}}, {{4, 6, 8}}, true);
+  EXPECT_EQ(S.scale, 1.0);
+  EXPECT_LT((S.R - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((S.t - Eigen::Vector3d(3, 4, 5)).norm(), 1e-15);
+}
+
+TEST(Umeyama, CoincidentPointsArePureTranslation) {
+  std::vector<Eigen::Vector3d> src(5, Eigen::Vector3d(1, 1, 1));
+  std::vector<Eigen::Vector3d> dst = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {-2, 0, 0}};
+  Similarity S = alignUmeyama(src, dst, true);
+  EXPECT_EQ(S.scale, 1.0);
+  EXPECT_LT((S * src[0] - Eigen::Vector3d(0, 0.4, 0.4)).norm(), 1e-12);  // onto the mean of dst
+}
+
+TEST(Umeyama, CollinearAndTwoPointInputStillFitExactly) {
+  Similarity T = knownSim3();
+  for (int n : {2, 3, 10}) {
+    std::vector<Eigen::Vector3d> src, dst;
+    for (int i = 0; i < n; ++i) {
+      src.push_back(Eigen::Vector3d(1, 2, -1) * (0.5 * i) + Eigen::Vector3d(0.1, 0.2, 0.3));
+      dst.push_back(T * src.back());
+    }
+    Similarity S = alignUmeyama(src, dst, true);
+    EXPECT_NEAR(S.R.determinant(), 1.0, 1e-12) << n;
+    EXPECT_NEAR(S.scale, T.scale, 1e-12) << n;
+    for (int i = 0; i < n; ++i) EXPECT_LT((S * src[i] - dst[i]).norm(), 1e-11) << n;
+  }
+}
+
+TEST(Umeyama, BadInputThrows) {
+  EXPECT_THROW(alignUmeyama({}, {}, true), Error);
+  EXPECT_THROW(alignUmeyama({{0, 0, 0}}, {{0, 0, 0}, {1, 1, 1}}, false), Error);
+}
+
+// ---------------------------------------------------------------- association
+
+namespace {
+
+// associate.py written out literally: all candidates, sort by (diff, a, b), greedy, sort result.
+std::vector<std::pair<std::size_t, std::size_t>> associateReference(const std::vector<double>& a,
+                                                                    const std::vector<double>& b, double maxDiff) {
+  std::vector<std::tuple<double, double, double, std::size_t, std::size_t>> cand;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (std::abs(a[i] - b[j]) < maxDiff) cand.emplace_back(std::abs(a[i] - b[j]), a[i], b[j], i, j);
+  std::sort(cand.begin(), cand.end());
+  std::set<std::size_t> ua, ub;
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (auto& [d, va, vb, i, j] : cand) {
+    if (ua.count(i) || ub.count(j)) continue;
+    ua.insert(i);
+    ub.insert(j);
+    out.emplace_back(i, j);
+  }
+  std::sort(out.begin(), out.end(), [&](auto x, auto y) { return a[x.first] < a[y.first]; });
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> pairsOf(const std::vector<Association>& m) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (const auto& x : m) out.emplace_back(x.first, x.second);
+  return out;
+}
+
+using Pairs = std::vector<std::pair<std::size_t, std::size_t>>;
+
+}  // namespace
+
+TEST(Association, OffsetsWithinMaxDiffAreMatched) {
+  std::vector<double> a = {0.0, 1.0, 2.0, 3.0};
+  std::vector<double> b = {0.005, 1.01, 2.5, 3.019};
+  EXPECT_EQ(pairsOf(matchTimestamps(a, b, 0.02)), (Pairs{{0, 0}, {1, 1}, {3, 3}}));
+}
+
+TEST(Association, ContestedPoseGoesToTheClosestAndGreedyIsNotOptimal) {
+  // b0 is wanted by a0 (0.010) and a1 (0.005): a1 gets it; then a0-b0 and a1-b1 are both gone, so
+  // only one pair results although a perfect matching (a0-b0, a1-b1) exists: associate.py is greedy.
+  std::vector<double> a = {1.000, 1.015};
+  std::vector<double> b = {1.010, 1.025};
+  EXPECT_EQ(pairsOf(matchTimestamps(a, b, 0.02)), (Pairs{{1, 0}}));
+  EXPECT_EQ(pairsOf(matchTimestamps(a, b, 0.02)), associateReference(a, b, 0.02));
+}
+
+TEST(Association, ResultIsSortedByFirstTimestampEvenWhenPairsCross) {
+  std::vector<double> a = {0.0, 0.011};
+  std::vector<double> b = {0.010, 0.015};
+  EXPECT_EQ(pairsOf(matchTimestamps(a, b, 0.02)), (Pairs{{0, 1}, {1, 0}}));
+}
+
+TEST(Association, MaxDiffIsAStrictBound) {
+  // 0.25 and 1.25 are exact in binary: the difference is exactly maxDiff, which is not < maxDiff.
+  EXPECT_TRUE(matchTimestamps({1.0}, {1.25}, 0.25).empty());
+  EXPECT_EQ(matchTimestamps({1.0}, {1.2499}, 0.25).size(), 1u);
+  EXPECT_EQ(matchTimestamps({1.25}, {1.0}, 0.25).size(), 0u);
+}
+
+TEST(Association, OffsetShiftsTheSecondSequence) {
+  EXPECT_EQ(pairsOf(matchTimestamps({10.0, 11.0}, {0.0, 1.0}, 0.02, 10.0)), (Pairs{{0, 0}, {1, 1}}));
+}
+
+TEST(Association, MatchesLiteralAssociatePyOnRandomStreams) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+  std::bernoulli_distribution drop(0.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> a, b;
+    for (int i = 0; i < 300; ++i) {
+      if (!drop(rng)) a.push_back(i * 0.033 + jitter(rng) * 0.1);
+      if (!drop(rng)) b.push_back(i * 0.03 + 0.01 + jitter(rng));
+    }
+    std::sort(a.begin(), a.end());
+    std::shuffle(b.begin(), b.end(), rng);  // order of the second list does not matter
+    EXPECT_EQ(pairsOf(matchTimestamps(a, b, 0.02)), associateReference(a, b, 0.02)) << trial;
+  }
+}
+
+TEST(Association, BadMaxDiffThrows) {
+  EXPECT_THROW(matchTimestamps({0.0}, {0.0}, 0.0), Error);
+  EXPECT_THROW(matchTimestamps({0.0}, {0.0}, -1.0), Error);
+  EXPECT_THROW(matchTimestamps({0.0}, {0.0}, std::nan("")), Error);
+}
+
+// ---------------------------------------------------------------- ATE
+
+TEST(Ate, KnownSim3IsRecoveredExactly) {
+  std::mt19937 rng(11);
+  Trajectory gt = randomTrajectory(rng, 200);
+  Similarity T = knownSim3();
+  Trajectory est = applySimilarity(T, gt);  // est = T * gt, so aligning est to gt needs T^-1
+  AteResult r = computeAte(gt, est, AlignMode::Sim3);
+  EXPECT_EQ(r.stats.count, 200u);
+  EXPECT_LT(r.stats.rmse, 1e-9);
+  EXPECT_NEAR(r.scale * T.scale, 1.0, 1e-12);
+  // the aligned estimate coincides with the ground truth, orientations included
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    EXPECT_LT((r.alignedEstimate[i].T_wc.t - gt[i].T_wc.t).norm(), 1e-9);
+    EXPECT_LT((r.alignedEstimate[i].T_wc.R - gt[i].T_wc.R).norm(), 1e-9);
+  }
+  // SE3 alignment cannot undo the scale
+  AteResult se3 = computeAte(gt, est, AlignMode::Se3);
+  EXPECT_EQ(se3.scale, 1.0);
+  EXPECT_GT(se3.stats.rmse, 0.1);
+}
+
+TEST(Ate, KnownRigidTransformIsRecoveredBySe3) {
+  std::mt19937 rng(12);
+  Trajectory gt = randomTrajectory(rng, 100);
+  Similarity T = knownSim3();
+  T.scale = 1.0;
+  AteResult r = computeAte(gt, applySimilarity(T, gt), AlignMode::Se3);
+  EXPECT_LT(r.stats.rmse, 1e-9);
+  EXPECT_EQ(r.scale, 1.0);
+}
+
+TEST(Ate, MatchesIndependentHornImplementationOnNoisyTrajectory) {
+  std::mt19937 rng(13);
+  Trajectory gt = randomTrajectory(rng, 300);
+  Similarity T = knownSim3();
+  Trajectory est = applySimilarity(T, gt);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (auto& p : est) p.T_wc.t += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  for (bool withScale : {false, true}) {
+    AteResult r = computeAte(gt, est, withScale ? AlignMode::Sim3 : AlignMode::Se3);
+    std::vector<Eigen::Vector3d> src, dst;
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      src.push_back(est[i].T_wc.t);
+      dst.push_back(gt[i].T_wc.t);
+    }
+    Similarity H = hornReference(src, dst, withScale);
+    double sumSq = 0.0;
+    std::vector<double> e;
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      e.push_back((dst[i] - H * src[i]).norm());
+      sumSq += e.back() * e.back();
+    }
+    const double rmse = std::sqrt(sumSq / static_cast<double>(src.size()));
+    EXPECT_GT(rmse, 0.01);  // the noise is really there
+    EXPECT_NEAR(r.stats.rmse, rmse, 1e-6) << withScale;
+    EXPECT_NEAR(r.scale, H.scale, 1e-9) << withScale;
+    EXPECT_LT((r.alignment.R - H.R).norm(), 1e-9) << withScale;
+    for (std::size_t i = 0; i < e.size(); ++i) ASSERT_NEAR(r.errors[i], e[i], 1e-6);
+  }
+}
+
+TEST(Ate, StatisticsAreNumpyStyle) {
+  // No alignment: errors are exactly 1, 2, 3, 4.
+  Trajectory gt, est;
+  for (int i = 0; i < 4; ++i) {
+    gt.push_back({double(i), SE3()});
+    est.push_back({double(i), SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, i + 1.0, 0))});
+  }
+  AteResult r = computeAte(gt, est, AlignMode::None);
+  EXPECT_DOUBLE_EQ(r.stats.rmse, std::sqrt(7.5));
+  EXPECT_DOUBLE_EQ(r.stats.mean, 2.5);
+  EXPECT_DOUBLE_EQ(r.stats.median, 2.5);
+  EXPECT_DOUBLE_EQ(r.stats.std, std::sqrt(1.25));  // population std
+  EXPECT_DOUBLE_EQ(r.stats.min, 1.0);
+  EXPECT_DOUBLE_EQ(r.stats.max, 4.0);
+  EXPECT_EQ(r.stats.count, 4u);
+  EXPECT_EQ(r.scale, 1.0);
+  ErrorStats odd = computeErrorStats({5.0, 1.0, 3.0});
+  EXPECT_DOUBLE_EQ(odd.median, 3.0);
+}
+
+TEST(Ate, UsesOnlyAssociatedPairs) {
+  Trajectory gt, est;
+  for (int i = 0; i < 10; ++i) gt.push_back({0.1 * i, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0))});
+  // estimate only on every second frame, 5 ms late, and one far-off stamp that matches nothing
+  for (int i = 0; i < 10; i += 2)
+    est.push_back({0.1 * i + 0.005, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, 0, 0))});
+  est.push_back({5.0, SE3()});
+  AteResult r = computeAte(gt, est, AlignMode::Se3);
+  EXPECT_EQ(r.stats.count, 5u);
+  EXPECT_LT(r.stats.rmse, 1e-12);
+  EXPECT_EQ(r.alignedEstimate.size(), est.size());
+}
+
+TEST(Ate, NoOverlapAndBadModeThrow) {
+  Trajectory gt = {{0.0, SE3()}, {1.0, SE3()}};
+  Trajectory est = {{5.0, SE3()}};
+  EXPECT_THROW(computeAte(gt, est, AlignMode::Se3), Error);
+  EXPECT_THROW(parseAlignMode("SE3x"), Error);
+  EXPECT_EQ(parseAlignMode("sim3"), AlignMode::Sim3);
+}
+
+// ---------------------------------------------------------------- RPE
+
+namespace {
+
+std::vector<Association> identityMatches(std::size_t n) {
+  std::vector<Association> m;
+  for (std::size_t i = 0; i < n; ++i) m.push_back({i, i});
+  return m;
+}
+
+}  // namespace
+
+TEST(Rpe, ConstantTranslationalDrift) {
+  // gt moves 1 m a frame along its (constant, tilted) heading, the estimate 1.1 m: every 1-frame
+  // pair is off by 0.1 m, every 3-frame pair by 0.3 m.
+  const Eigen::Matrix3d R = expSO3({0.2, -0.4, 0.7});
+  Trajectory gt, est;
+  for (int i = 0; i < 20; ++i) {
+    gt.push_back({0.1 * i, SE3(R, R * Eigen::Vector3d(1.0 * i, 0, 0))});
+    est.push_back({0.1 * i, SE3(R, R * Eigen::Vector3d(1.1 * i, 0, 0))});
+  }
+  RpeResult r1 = computeRpe(gt, est, identityMatches(20), {1.0, DeltaUnit::Frames});
+  EXPECT_EQ(r1.translation.count, 19u);
+  EXPECT_NEAR(r1.translation.rmse, 0.1, 1e-12);
+  EXPECT_NEAR(r1.translation.std, 0.0, 1e-12);
+  EXPECT_NEAR(r1.rotationRad.max, 0.0, 1e-12);
+  RpeResult r3 = computeRpe(gt, est, identityMatches(20), {3.0, DeltaUnit::Frames});
+  EXPECT_EQ(r3.translation.count, 17u);
+  EXPECT_NEAR(r3.translation.mean, 0.3, 1e-12);
+  EXPECT_NEAR(r3.translation.min, 0.3, 1e-12);
+  EXPECT_NEAR(r3.translation.max, 0.3, 1e-12);
+}
+
+TEST(Rpe, DriftOnATurningPathIsTheChordDifference) {
+  // Steps of 1 m (gt) and 1.1 m (estimate) while turning 0.05 rad a step: over 3 steps the
+  // relative translations differ by 0.1 * |sum_k Rz(0.05 k) x|.
+  Trajectory gt, est;
+  Eigen::Vector3d pg = Eigen::Vector3d::Zero(), pe = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 12; ++i) {
+    gt.push_back({0.1 * i, SE3(rotZ(0.05 * i), pg)});
+    est.push_back({0.1 * i, SE3(rotZ(0.05 * i), pe)});
+    pg += rotZ(0.05 * i) * Eigen::Vector3d(1.0, 0, 0);
+    pe += rotZ(0.05 * i) * Eigen::Vector3d(1.1, 0, 0);
+  }
+  const double chord = (Eigen::Vector3d(1, 0, 0) + rotZ(0.05) * Eigen::Vector3d(1, 0, 0) +
+                        rotZ(0.10) * Eigen::Vector3d(1, 0, 0)).norm();
+  RpeResult r = computeRpe(gt, est, identityMatches(12), {3.0, DeltaUnit::Frames});
+  EXPECT_NEAR(r.translation.min, 0.1 * chord, 1e-12);
+  EXPECT_NEAR(r.translation.max, 0.1 * chord, 1e-12);
+  EXPECT_LT(r.translation.max, 0.3);
+}
+
+TEST(Rpe, ConstantRotationalDrift) {
+  Trajectory gt, est;
+  for (int i = 0; i < 10; ++i) {
+    gt.push_back({double(i), SE3(rotZ(0.10 * i), Eigen::Vector3d::Zero())});
+    est.push_back({double(i), SE3(rotZ(0.11 * i), Eigen::Vector3d::Zero())});
+  }
+  RpeResult r = computeRpe(gt, est, identityMatches(10), {2.0, DeltaUnit::Frames});
+  EXPECT_NEAR(r.rotationRad.rmse, 0.02, 1e-12);
+  EXPECT_NEAR(r.rotationDeg.mean, 0.02 * 180.0 / std::numbers::pi, 1e-10);
+  EXPECT_NEAR(r.translation.max, 0.0, 1e-12);
+}
+
+TEST(Rpe, HandComputedSinglePair) {
+  // G_i = I, G_j = translate x by 1; E_i = I, E_j = rotate z by 90 deg and translate (1, 1, 0):
+  // E = G_j^-1 E_j = (Rz(90), (0, 1, 0)): 1 m and pi/2 rad.
+  Trajectory gt = {{0.0, SE3()}, {1.0, SE3(Eigen::Matrix3d::Identity(), {1, 0, 0})}};
+  Trajectory est = {{0.0, SE3()}, {1.0, SE3(rotZ(std::numbers::pi / 2), {1, 1, 0})}};
+  RpeResult r = computeRpe(gt, est, identityMatches(2));
+  ASSERT_EQ(r.translation.count, 1u);
+  EXPECT_NEAR(r.translation.rmse, 1.0, 1e-12);
+  EXPECT_NEAR(r.rotationRad.rmse, std::numbers::pi / 2, 1e-12);
+  EXPECT_NEAR(r.rotationDeg.rmse, 90.0, 1e-10);
+}
+
+TEST(Rpe, DeltaInSecondsPicksTheClosestPose) {
+  Trajectory gt, est;
+  for (int i = 0; i < 30; ++i) {
+    gt.push_back({0.1 * i, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i * 1.0, 0, 0))});
+    est.push_back({0.1 * i, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i * 1.2, 0, 0))});
+  }
+  RpeResult rs = computeRpe(gt, est, identityMatches(30), {0.51, DeltaUnit::Seconds});  // closest: 5 frames
+  RpeResult rf = computeRpe(gt, est, identityMatches(30), {5.0, DeltaUnit::Frames});
+  EXPECT_EQ(rs.translation.count, rf.translation.count);
+  EXPECT_NEAR(rs.translation.rmse, 1.0, 1e-12);
+  EXPECT_NEAR(rf.translation.rmse, 1.0, 1e-12);
+}
+
+TEST(Rpe, BadDeltaThrows) {
+  Trajectory gt = {{0.0, SE3()}, {1.0, SE3()}};
+  EXPECT_THROW(computeRpe(gt, gt, identityMatches(2), {2.0, DeltaUnit::Frames}), Error);  // no pair
+  EXPECT_THROW(computeRpe(gt, gt, identityMatches(2), {1.5, DeltaUnit::Frames}), Error);
+  EXPECT_THROW(computeRpe(gt, gt, identityMatches(2), {0.0, DeltaUnit::Seconds}), Error);
+  EXPECT_THROW(parseDeltaUnit("meters"), Error);
+}
+
+// ---------------------------------------------------------------- KITTI metric
+
+namespace {
+
+Trajectory straightLine(int frames, double step) {
+  Trajectory t;
+  for (int i = 0; i < frames; ++i) t.push_back({0.1 * i, SE3(Eigen::Matrix3d::Identity(), {0, 0, step * i})});
+  return t;
+}
+
+}  // namespace
+
+TEST(KittiMetric, ScaledEstimateGivesOnePercent) {
+  Trajectory gt = straightLine(1001, 1.0);  // 1000 m, 1 m a frame (exact in binary)
+  Trajectory est = straightLine(1001, 1.01);
+  KittiResult r = computeKittiMetric(gt, est);
+  EXPECT_FALSE(r.pathTooShort);
+  EXPECT_DOUBLE_EQ(r.pathLength, 1000.0);
+  // Each segment spans L + 1 m (devkit: first frame beyond L), and the error is divided by the
+  // nominal L: 1.01 scale gives 1% * (L + 1) / L on each segment.
+  double expected = 0.0;
+  std::size_t n = 0;
+  for (double L : {100, 200, 300, 400, 500, 600, 700, 800}) {
+    const std::size_t segs = (999 - static_cast<std::size_t>(L)) / 10 + 1;
+    expected += segs * 1.0 * (L + 1) / L;
+    n += segs;
+  }
+  EXPECT_NEAR(r.translationPercent, expected / n, 1e-9);
+  EXPECT_NEAR(r.translationPercent, 1.0, 0.01);
+  EXPECT_NEAR(r.rotationDegPer100m, 0.0, 1e-12);
+  ASSERT_EQ(r.perLength.size(), 8u);
+  // devkit: last frame is the first with dist > dist[first] + L, i.e. first + L + 1 <= 1000
+  std::size_t total = 0;
+  for (const auto& l : r.perLength) {
+    const auto L = static_cast<std::size_t>(l.length);
+    EXPECT_EQ(l.segments, (999 - L) / 10 + 1) << L;
+    EXPECT_NEAR(l.translationPercent, 1.0 * (L + 1) / L, 1e-9) << L;  // segment spans L + 1 m
+    total += l.segments;
+  }
+  EXPECT_EQ(r.segments, total);
+}
+
+TEST(KittiMetric, RotationalErrorPerHundredMetres) {
+  // Ground truth straight; the estimate has the same positions but its orientation turns by
+  // 0.001 rad per metre about the travel axis: the rotational error of a segment is its yaw change.
+  Trajectory gt = straightLine(1001, 1.0);
+  Trajectory est = gt;
+  for (std::size_t i = 0; i < est.size(); ++i) est[i].T_wc.R = expSO3({0, 0, 0.001 * double(i)});
+  KittiResult r = computeKittiMetric(gt, est);
+  ASSERT_FALSE(r.pathTooShort);
+  // each segment turns 0.001 * (L + 1) rad over L m
+  double expected = 0.0;
+  std::size_t n = 0;
+  for (double L : {100, 200, 300, 400, 500, 600, 700, 800}) {
+    const std::size_t segs = (999 - static_cast<std::size_t>(L)) / 10 + 1;
+    expected += segs * 0.001 * (L + 1) / L;
+    n += segs;
+  }
+  expected = expected / n * 180.0 / std::numbers::pi * 100.0;
+  EXPECT_NEAR(r.rotationDegPer100m, expected, 1e-9);
+  EXPECT_NEAR(r.rotationDegPer100m, 5.73, 0.05);  // about 0.1 rad / 100 m
+}
+
+TEST(KittiMetric, PathTooShortIsReportedNotThrown) {
+  Trajectory gt = straightLine(51, 1.0);  // 50 m
+  KittiResult r = computeKittiMetric(gt, gt);
+  EXPECT_TRUE(r.pathTooShort);
+  EXPECT_EQ(r.segments, 0u);
+  EXPECT_NE(r.message.find("too short"), std::string::npos);
+  EXPECT_NE(r.message.find("50.0 m"), std::string::npos);
+}
+
+TEST(KittiMetric, SizeMismatchThrowsAndMatchesAreUsed) {
+  EXPECT_THROW(computeKittiMetric(straightLine(10, 1.0), straightLine(11, 1.0)), Error);
+  Trajectory gt = straightLine(1001, 1.0);
+  Trajectory est = straightLine(1001, 1.01);
+  KittiResult viaMatches = computeKittiMetric(gt, est, associate(gt, est));
+  KittiResult direct = computeKittiMetric(gt, est);
+  EXPECT_EQ(viaMatches.segments, direct.segments);
+  EXPECT_DOUBLE_EQ(viaMatches.translationPercent, direct.translationPercent);
+}
+
+// ---------------------------------------------------------------- report
+
+TEST(Report, SummaryJsonHasExactlyTheEightKeys) {
+  std::mt19937 rng(21);
+  Trajectory gt = randomTrajectory(rng, 50);
+  AteResult ate = computeAte(gt, applySimilarity(knownSim3(), gt), AlignMode::Sim3);
+  auto j = nlohmann::json::parse(ateSummaryJson(ate));
+  std::set<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+  EXPECT_EQ(keys, (std::set<std::string>{"rmse", "mean", "median", "std", "min", "max", "pairs", "scale"}));
+  EXPECT_EQ(j["pairs"].get<int>(), 50);
+  EXPECT_NEAR(j["scale"].get<double>(), 1.0 / 2.5, 1e-12);
+}
+
+TEST(Report, FullReportTableAndSvg) {
+  std::mt19937 rng(22);
+  Trajectory gt = randomTrajectory(rng, 60);
+  EvalReport rep;
+  rep.groundTruthPath = "gt.txt";
+  rep.estimatePath = "est.txt";
+  rep.ate = computeAte(gt, gt, AlignMode::Se3);
+  rep.rpe = computeRpe(gt, gt, rep.ate.matches);
+  rep.kitti = computeKittiMetric(gt, gt);
+  auto j = nlohmann::json::parse(reportJson(rep));
+  EXPECT_TRUE(j.contains("ate"));
+  EXPECT_TRUE(j.contains("rpe"));
+  EXPECT_TRUE(j["kitti"]["path_too_short"].get<bool>());
+  EXPECT_EQ(j["ate"]["errors"].size(), 60u);
+  std::string table = formatTable(rep);
+  EXPECT_NE(table.find("ATE trans"), std::string::npos);
+  EXPECT_NE(table.find("RPE rot"), std::string::npos);
+  EXPECT_NE(table.find("too short"), std::string::npos);
+  std::string svg = svgPlot(gt, rep.ate, "a <title> & more");
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_NE(svg.find("id=\"ground_truth\""), std::string::npos);
+  EXPECT_NE(svg.find("id=\"estimate\""), std::string::npos);
+  EXPECT_NE(svg.find("id=\"error\""), std::string::npos);
+  EXPECT_NE(svg.find("&lt;title&gt; &amp;"), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+}
