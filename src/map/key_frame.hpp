@@ -1,0 +1,77 @@
+#pragma once
+// A KeyFrame: a frame kept in the map. It keeps the frame's features (immutable after creation),
+// its pose, the map points it observes, its covisibility links (weight = shared map points, kept
+// when >= 15, or the strongest one) and its place in the spanning tree. Mutable state is guarded
+// by Map::mutex() (see map.hpp).
+#include <cstdint>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "map/frame.hpp"
+#include "map/map_point.hpp"
+
+namespace interpslam {
+
+class KeyFrame {
+ public:
+  KeyFrame(std::uint64_t id, const Frame& frame);
+
+  const std::uint64_t id;
+  const std::uint64_t frameId;
+  const double timestamp;
+  const bool synthetic;
+  const ScaleInfo* const scale;
+  const CameraRig* const rig;
+
+  // features (immutable)
+  const std::vector<cv::KeyPoint> keysUn;
+  const cv::Mat descriptors;
+  const std::vector<float> uRight, depth;
+  const FeatureGrid grid;
+
+  // --- guarded by Map::mutex()
+  SE3 T_cw;
+  std::vector<MapPoint*> points;  // per keypoint
+  std::map<KeyFrame*, int, ById> connections;
+  std::vector<KeyFrame*> ordered;       // connections by weight, descending
+  std::vector<int> orderedWeights;
+  KeyFrame* parent = nullptr;
+  std::set<KeyFrame*, ById> children;
+  bool bad = false;
+  bool origin = false;  // the first keyframe of the map: never culled, root of the spanning tree
+
+  // --- local-mapping temporaries
+  std::uint64_t localBAForKF = UINT64_MAX, fixedBAForKF = UINT64_MAX;
+  // --- tracking temporaries
+  std::uint64_t trackReferenceForFrame = UINT64_MAX;
+
+  int size() const { return static_cast<int>(keysUn.size()); }
+  Eigen::Vector3d cameraCenter() const { return T_cw.inverse().t; }
+  std::optional<Eigen::Vector3d> unproject(int i) const;
+
+  void addPoint(MapPoint* mp, int index) { points[index] = mp; }
+  void erasePoint(int index) { points[index] = nullptr; }
+  void erasePoint(MapPoint* mp);
+  // Points observed by at least minObservations keyframes (0: all good points).
+  int trackedPoints(int minObservations) const;
+  std::vector<MapPoint*> goodPoints() const;
+
+  // Recomputes covisibility from the map points and links this keyframe into its neighbours; on the
+  // first call it also picks its spanning-tree parent (the strongest neighbour).
+  void updateConnections();
+  void addConnection(KeyFrame* kf, int weight);
+  void eraseConnection(KeyFrame* kf);
+  std::vector<KeyFrame*> bestCovisibles(int n) const;
+  int weight(KeyFrame* kf) const;
+  // Median depth of its points in its camera (q = 2: median), ORB-SLAM2's ComputeSceneMedianDepth.
+  float sceneMedianDepth() const;
+  // Removes the keyframe from the map's graph: connections, observations, and re-parents its
+  // children in the spanning tree. Does nothing for the map's origin.
+  void setBad();
+
+ private:
+  void updateOrder();
+};
+
+}  // namespace interpslam

@@ -1,0 +1,31 @@
+#include "map/map.hpp"
+
+namespace interpslam {
+
+KeyFrame* Map::createKeyFrame(const Frame& frame) {
+  keyFrameStore_.push_back(std::make_unique<KeyFrame>(nextKeyFrameId_++, frame));
+  KeyFrame* kf = keyFrameStore_.back().get();
+  keyFrames_.insert(kf);
+  if (!origin_) {
+    origin_ = kf;
+    kf->origin = true;
+  }
+  return kf;
+}
+
+MapPoint* Map::createMapPoint(const Eigen::Vector3d& Xw, KeyFrame* reference) {
+  mapPointStore_.push_back(std::make_unique<MapPoint>(nextPointId_++, Xw, reference));
+  MapPoint* mp = mapPointStore_.back().get();
+  mapPoints_.insert(mp);
+  return mp;
+}
+
+void Map::clear() {
+  for (KeyFrame* kf : keyFrames_) kf->bad = true;
+  for (MapPoint* mp : mapPoints_) mp->bad = true;
+  keyFrames_.clear();
+  mapPoints_.clear();
+  origin_ = nullptr;
+}
+
+}  // namespace interpslam

@@ -1,0 +1,58 @@
+#pragma once
+// The Map: every keyframe and map point, owned here for the whole run (culled ones are flagged bad
+// and dropped from the active sets, never freed, so no pointer held by tracking dangles).
+//
+// Locking scheme (one lock for the whole map, written down here and nowhere else):
+//  - Map::mutex() is a shared_mutex that guards all mutable state of the map, its keyframes
+//    (pose, points, connections, tree, bad) and its map points (position, observations,
+//    descriptor, normal, distances, bad).
+//  - Tracking holds it shared while it reads the map for one frame (search by projection, local
+//    map, pose optimization input) and exclusive while it writes (initialization, creating a
+//    keyframe and its new RGB-D points).
+//  - Local mapping holds it exclusive for each mutation step (insert keyframe, cull points,
+//    triangulate/insert, fuse, cull keyframes) and for writing bundle adjustment results back;
+//    the BA solve itself runs unlocked on copies, and the write-back skips what turned bad.
+//  - MapPoint::visible/found are atomic. The track* fields of MapPoint/KeyFrame are touched only by
+//    the tracking thread, the fuse/localBA fields only by local mapping.
+//  - Frames are private to tracking. With --sequential everything runs on one thread and the
+//    locks are uncontended.
+#include <memory>
+#include <set>
+#include <shared_mutex>
+#include <vector>
+
+#include "map/key_frame.hpp"
+#include "map/map_point.hpp"
+
+namespace interpslam {
+
+class Map {
+ public:
+  std::shared_mutex& mutex() const { return mutex_; }
+
+  KeyFrame* createKeyFrame(const Frame& frame);
+  MapPoint* createMapPoint(const Eigen::Vector3d& Xw, KeyFrame* reference);
+  void eraseKeyFrame(KeyFrame* kf) { keyFrames_.erase(kf); }
+  void eraseMapPoint(MapPoint* mp) { mapPoints_.erase(mp); }
+
+  std::vector<KeyFrame*> keyFrames() const { return {keyFrames_.begin(), keyFrames_.end()}; }
+  std::vector<MapPoint*> mapPoints() const { return {mapPoints_.begin(), mapPoints_.end()}; }
+  std::size_t numKeyFrames() const { return keyFrames_.size(); }
+  std::size_t numMapPoints() const { return mapPoints_.size(); }
+  std::uint64_t keyFramesCreated() const { return nextKeyFrameId_; }
+  KeyFrame* origin() const { return origin_; }
+
+  // Forgets the active map (tracking reset); objects stay allocated until the Map dies.
+  void clear();
+
+ private:
+  mutable std::shared_mutex mutex_;
+  std::vector<std::unique_ptr<KeyFrame>> keyFrameStore_;
+  std::vector<std::unique_ptr<MapPoint>> mapPointStore_;
+  std::set<KeyFrame*, ById> keyFrames_;
+  std::set<MapPoint*, ById> mapPoints_;
+  std::uint64_t nextKeyFrameId_ = 0, nextPointId_ = 0;
+  KeyFrame* origin_ = nullptr;
+};
+
+}  // namespace interpslam
