@@ -1,0 +1,289 @@
+#include "synth/scenario.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/core.hpp>
+
+#include "synth/random.hpp"
+#include "util/error.hpp"
+
+namespace interpslam {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Eigen::Matrix3d rotY(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+  return R;
+}
+Eigen::Matrix3d rotX(double a) {
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return R;
+}
+Eigen::Matrix3d rotZ(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return R;
+}
+
+// camera orientation from yaw (about world y), pitch (about camera x; > 0 looks up), roll
+Eigen::Matrix3d orientation(double yaw, double pitch, double roll) { return rotY(yaw) * rotX(pitch) * rotZ(roll); }
+
+double wave(double s, double amplitude, double period, double phase = 0.0) {
+  return amplitude * std::sin(2 * kPi * s / period + phase);
+}
+
+PlanarMotion spinScript(double r) {
+  const double w = 0.01;
+  std::vector<MotionSegment> segs = {
+      {40, w, w, 0, 0},                      // slow
+      {28, r, r, 0, 0}, {8, r, w, 0, 0},     // SUDDEN onset at 40, ramped stop
+      {35, w, w, 0, 0},                      // slow
+      {9, w, r, 0, 0}, {22, r, r, 0, 0},     // RAMPED onset at 111, sudden stop at 142
+      {35, w, w, 0, 0},                      // slow
+      {18, -r, -r, 0, 0}, {8, -r, w, 0, 0},  // SUDDEN onset (turning back) at 177
+      {30, w, w, 0, 0},                      // slow
+      {10, w, r, 0, 0}, {25, r, r, 0, 0}, {10, r, w, 0, 0},  // RAMPED onset at 233
+      {22, w, w, 0, 0},                      // slow to frame 300
+  };
+  return PlanarMotion(std::move(segs), Eigen::Vector2d::Zero(), 0.0, true);
+}
+
+PlanarMotion pioneerScript(double r) {
+  const double side = 1.2, speed = 0.015;
+  std::vector<MotionSegment> segs;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 0) segs.push_back({5, 0, 0, 0, 0});           // standing
+    segs.push_back({side / speed, 0, 0, speed, speed});    // drive (abrupt start and stop)
+    segs.push_back({5, 0, 0, 0, 0});                       // standing
+    const double turn = kPi / 2 / r;
+    segs.push_back({turn, r, r, 0, 0});                    // turn on the spot, abrupt
+    // stand until the next whole frame so that every turn starts exactly at a frame
+    segs.push_back({5 + std::ceil(turn) - turn, 0, 0, 0, 0});
+  }
+  return PlanarMotion(std::move(segs), Eigen::Vector2d(-0.6, -0.6), 0.0, true);
+}
+
+PlanarMotion streetScript(double r) {
+  const double cruise = 1.0, turnSpeed = 0.6, brake = 10;
+  const double quarter = kPi / 2 / r;                 // frames of a 90-degree turn at full rate
+  const double ramp = std::min(6.0, 0.4 * quarter);  // onset / offset of the yaw rate
+  const double hold = quarter - ramp;                 // ramps contribute ramp * r in total
+  auto corner = [&](std::vector<MotionSegment>& s) {
+    s.push_back({brake, 0, 0, cruise, turnSpeed});
+    s.push_back({ramp, 0, r, turnSpeed, turnSpeed});
+    s.push_back({hold, r, r, turnSpeed, turnSpeed});
+    s.push_back({ramp, r, 0, turnSpeed, turnSpeed});
+    s.push_back({brake, 0, 0, turnSpeed, cruise});
+  };
+  auto straight = [&](std::vector<MotionSegment>& s, double metres) { s.push_back({metres / cruise, 0, 0, cruise, cruise}); };
+  std::vector<MotionSegment> segs;
+  straight(segs, 40);
+  corner(segs);
+  straight(segs, 50);
+  corner(segs);
+  straight(segs, 80);
+  corner(segs);
+  straight(segs, 50);
+  corner(segs);
+  straight(segs, 40);
+  return PlanarMotion(std::move(segs), Eigen::Vector2d::Zero(), 0.0, true);
+}
+
+StreetLayout streetLayoutFor(const PlanarMotion& m) {
+  // the straights lie on x = X0 (first/last), z = Z1 (second), x = X1 (third), z = Z0 (fourth)
+  const auto& segs = m.segments();
+  std::vector<Eigen::Vector2d> mids;
+  for (std::size_t i = 0; i < segs.size(); ++i)
+    if (segs[i].omega0 == 0 && segs[i].omega1 == 0 && segs[i].speed0 == segs[i].speed1)
+      mids.push_back(m.position(m.segmentStart(i) + segs[i].frames / 2));
+  const double X0 = mids[0].x(), Z1 = mids[1].y(), X1 = mids[2].x(), Z0 = mids[3].y();
+  StreetLayout L;
+  const double margin = 55;
+  L.roadX = {X0 - margin, X0, 0.5 * (X0 + X1), X1, X1 + margin};
+  L.roadZ = {Z0 - margin, Z0, 0.5 * (Z0 + Z1), Z1, Z1 + margin};
+  L.roadHalfWidth = 8.0;
+  L.groundY = 1.65;
+  L.minX = X0 - 2 * margin;
+  L.maxX = X1 + 2 * margin;
+  L.minZ = Z0 - 2 * margin;
+  L.maxZ = Z1 + 2 * margin;
+  return L;
+}
+
+void requireOption(bool ok, const std::string& option, const std::string& problem) {
+  if (!ok) throw Error("synth option " + option + ": " + problem);
+}
+
+}  // namespace
+
+const std::vector<std::string>& scenarioNames() {
+  static const std::vector<std::string> names = {"slow-pan", "spin", "pioneer", "street-turns"};
+  return names;
+}
+
+ScenarioKind parseScenarioKind(const std::string& name) {
+  if (name == "slow-pan") return ScenarioKind::SlowPan;
+  if (name == "spin") return ScenarioKind::Spin;
+  if (name == "pioneer") return ScenarioKind::Pioneer;
+  if (name == "street-turns") return ScenarioKind::StreetTurns;
+  throw Error("unknown scenario '" + name + "' (expected slow-pan, spin, pioneer or street-turns)");
+}
+
+std::string scenarioName(ScenarioKind kind) { return scenarioNames()[static_cast<int>(kind)]; }
+
+Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(kind), options_(options) {
+  ScenarioOptions& o = options_;
+  requireOption(o.frames == 0 || o.frames >= 2, "--frames", "must be at least 2 (got " + std::to_string(o.frames) + ")");
+  requireOption(o.frames <= 1000000, "--frames", "too large (got " + std::to_string(o.frames) + ")");
+  requireOption((o.width == 0) == (o.height == 0), "--size", "give both width and height");
+  requireOption(o.width == 0 || (o.width >= 16 && o.width <= 8192 && o.height >= 16 && o.height <= 8192), "--size",
+                "width and height must be in 16..8192 (got " + std::to_string(o.width) + "x" +
+                    std::to_string(o.height) + ")");
+  requireOption(std::isfinite(o.rate) && o.rate >= 0, "--rate", "must be a positive number of rad/frame");
+  requireOption(o.rate <= 1.0, "--rate", "at most 1.0 rad/frame (got " + std::to_string(o.rate) + ")");
+  requireOption(std::isfinite(o.noiseSigma) && o.noiseSigma >= 0 && o.noiseSigma <= 100, "--noise",
+                "sigma must be in 0..100 grey levels");
+  requireOption(o.blurSamples >= 1 && o.blurSamples <= 64, "--blur", "samples must be in 1..64 (1: no blur)");
+  requireOption(std::isfinite(o.exposure) && o.exposure >= 0 && o.exposure <= 1, "--exposure",
+                "must be in 0..1 frame intervals");
+
+  const bool street = kind == ScenarioKind::StreetTurns;
+  if (o.width == 0) {
+    o.width = street ? 1241 : 640;
+    o.height = street ? 376 : 480;
+  }
+  if (o.rate == 0) o.rate = kind == ScenarioKind::SlowPan ? 0.008 : street ? 0.15 : 0.10;
+  fps_ = street ? 10.0 : 30.0;
+  camera_.width = o.width;
+  camera_.height = o.height;
+  camera_.fx = camera_.fy = street ? 0.57 * o.width : 525.0 * o.width / 640.0;
+  camera_.cx = (o.width - 1) / 2.0;
+  camera_.cy = (o.height - 1) / 2.0;
+
+  switch (kind) {
+    case ScenarioKind::SlowPan: scriptFrames_ = 300; break;
+    case ScenarioKind::Spin:
+      motion_ = spinScript(o.rate);
+      scriptFrames_ = motion_.duration();
+      break;
+    case ScenarioKind::Pioneer:
+      motion_ = pioneerScript(o.rate);
+      scriptFrames_ = motion_.duration();
+      break;
+    case ScenarioKind::StreetTurns:
+      motion_ = streetScript(o.rate);
+      scriptFrames_ = motion_.duration();
+      break;
+  }
+  // spin and slow-pan: 300 frames; pioneer and street: a full lap (ending on the start pose)
+  if (o.frames == 0) o.frames = static_cast<int>(std::ceil(scriptFrames_ - 1e-9)) + (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan ? 0 : 1);
+  scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
+                                                : buildRoomScene(o.seed));
+}
+
+SE3 Scenario::poseAt(double s) const {
+  const double r = options_.rate;
+  switch (kind_) {
+    case ScenarioKind::SlowPan: {
+      const double period = 400;
+      const double yaw = 0.3 + r * period / (2 * kPi) * std::sin(2 * kPi * s / period);
+      const double pitch = -0.08 + wave(s, 0.06, 530);
+      const double roll = wave(s, 0.02, 610, 1.0);
+      Eigen::Vector3d c(wave(s, 0.4, 600), -1.5 + wave(s, 0.05, 350), -0.3 + wave(s, 0.25, 450, 0.7));
+      return {orientation(yaw, pitch, roll), c};
+    }
+    case ScenarioKind::Spin: {
+      const double yaw = motion_.heading(s);
+      const double pitch = -0.08 + wave(s, 0.04, 90) + wave(s, 0.01, 45, 0.4);
+      const double roll = wave(s, 0.025, 70, 0.5);
+      Eigen::Vector3d c(wave(s, 0.06, 97, 0.3) + wave(s, 0.03, 41), -1.45 + wave(s, 0.03, 73),
+                        wave(s, 0.06, 113, 1.0) + wave(s, 0.03, 37, 2.0));
+      return {orientation(yaw, pitch, roll), c};
+    }
+    case ScenarioKind::Pioneer: {
+      Eigen::Vector2d p = motion_.position(s);
+      return {rotY(motion_.heading(s)), Eigen::Vector3d(p.x(), -0.4, p.y())};
+    }
+    case ScenarioKind::StreetTurns: {
+      Eigen::Vector2d p = motion_.position(s);
+      return {rotY(motion_.heading(s)), Eigen::Vector3d(p.x(), 0.0, p.y())};
+    }
+  }
+  return {};
+}
+
+RenderedImage Scenario::renderPose(const SE3& T_wc) const {
+  return Renderer(*scene_).renderImage(T_wc, camera_);
+}
+
+RenderedImage Scenario::renderAt(double s) const { return renderPose(poseAt(s)); }
+
+RenderedImage Scenario::renderFrame(int i) const {
+  Renderer renderer(*scene_);
+  const int S = options_.blurSamples;
+  cv::Mat colour, depth;
+  if (S <= 1 || options_.exposure <= 0) {
+    renderer.render(poseAt(i), camera_, &colour, &depth);
+  } else {
+    // sub-frames spread evenly over the exposure interval centred on the frame time
+    cv::Mat sub, subDepth;
+    for (int j = 0; j < S; ++j) {
+      double s = i + options_.exposure * ((j + 0.5) / S - 0.5);
+      bool centre = (S % 2 == 1) && j == S / 2;
+      renderer.render(poseAt(s), camera_, &sub, centre ? &depth : nullptr);
+      if (j == 0) colour = sub.clone();
+      else colour += sub;
+    }
+    colour *= 1.0 / S;
+    if (depth.empty()) renderer.render(poseAt(i), camera_, nullptr, &depth);
+  }
+  if (options_.noiseSigma > 0) addImageNoise(colour, options_.noiseSigma, options_.seed, i);
+  return toRenderedImage(colour, depth);
+}
+
+Trajectory Scenario::groundTruth(double t0) const {
+  Trajectory traj;
+  traj.reserve(options_.frames);
+  for (int i = 0; i < options_.frames; ++i) traj.push_back({t0 + i / fps_, poseAt(i)});
+  return traj;
+}
+
+std::vector<double> rotationPerFrame(const Scenario& scenario) {
+  std::vector<double> out;
+  SE3 prev = scenario.poseAt(0);
+  for (int i = 1; i < scenario.frames(); ++i) {
+    SE3 cur = scenario.poseAt(i);
+    out.push_back(rotationAngle(prev.R.transpose() * cur.R));
+    prev = cur;
+  }
+  return out;
+}
+
+double pathLength(const Scenario& scenario) {
+  double len = 0;
+  Eigen::Vector3d prev = scenario.poseAt(0).t;
+  for (int i = 1; i < scenario.frames(); ++i) {
+    Eigen::Vector3d cur = scenario.poseAt(i).t;
+    len += (cur - prev).norm();
+    prev = cur;
+  }
+  return len;
+}
+
+void addImageNoise(cv::Mat& colourF, double sigma, std::uint64_t seed, int frame) {
+  cv::RNG rng(mixSeed(mixSeed(seed, 0x6E6F697365ull), static_cast<std::uint64_t>(frame)));
+  cv::Mat noise(colourF.rows, colourF.cols, CV_32F);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+  for (int y = 0; y < colourF.rows; ++y) {
+    auto* c = colourF.ptr<cv::Vec3f>(y);
+    const float* n = noise.ptr<float>(y);
+    for (int x = 0; x < colourF.cols; ++x) c[x] += cv::Vec3f(n[x], n[x], n[x]);
+  }
+}
+
+}  // namespace interpslam

@@ -1,0 +1,103 @@
+#pragma once
+// Scripted synthetic sequences: a scene, a camera (intrinsics, frame rate) and a camera path
+// T_wc(s) over the continuous frame index s, plus the image effects (noise, motion blur).
+//
+//   slow-pan      RGB-D room, gentle sinusoidal pan (peak `rate`, default 0.008 rad/frame) with
+//                 slow translation; the easy control. 30 Hz, 640x480, 300 frames.
+//   spin          handheld in the room (like TUM fr1_360): slow stretches at 0.01 rad/frame and
+//                 bursts of yaw at `rate` (default 0.10), two with a SUDDEN onset (the rate jumps
+//                 in one frame, at frames 40 and 177), two RAMPED (9-10 frames, starting at frames
+//                 111 and 233), plus small smooth translation / pitch / roll wobble. 30 Hz, 300 frames.
+//   pioneer       robot camera 0.4 m above the floor, looking horizontally, driving a 1.2 m square
+//                 at 0.015 m/frame and turning 90 degrees on the spot at `rate` (default 0.10) with
+//                 abrupt start and stop (like TUM fr2_pioneer_360). 30 Hz, one lap (430 frames).
+//   street-turns  monocular driving at 1.65 m camera height, 1 m/frame cruise (0.6 in turns) at
+//                 10 Hz, four sharp right turns of 90 degrees with peak yaw rate `rate` (default
+//                 0.15) around a rectangular block loop that returns exactly to the start (loop
+//                 closing). 1241x376, f = 0.57 W; default frames: one full lap (~407).
+//
+// World frame (all scenes): y down, x/z horizontal; the street path starts at the origin with the
+// identity pose (like KITTI poses). The path does not depend on the seed (the seed picks the
+// textures, furniture, buildings and noise). With fewer frames than the default the path is
+// TRUNCATED (same speed, not compressed); with more, it continues (the scripts repeat).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/pinhole_camera.hpp"
+#include "geometry/se3.hpp"
+#include "io/trajectory.hpp"
+#include "synth/planar_motion.hpp"
+#include "synth/renderer.hpp"
+#include "synth/scene.hpp"
+
+namespace interpslam {
+
+enum class ScenarioKind { SlowPan, Spin, Pioneer, StreetTurns };
+
+// "slow-pan", "spin", "pioneer", "street-turns".
+const std::vector<std::string>& scenarioNames();
+ScenarioKind parseScenarioKind(const std::string& name);  // throws Error naming the choices
+std::string scenarioName(ScenarioKind kind);
+
+struct ScenarioOptions {
+  int frames = 0;              // 0: the scenario's default
+  std::uint64_t seed = 1;
+  int width = 0, height = 0;   // 0: the scenario's default (640x480 room, 1241x376 street)
+  double rate = 0.0;           // peak angular rate of the fast parts (rad/frame); 0: default
+  double noiseSigma = 0.0;     // Gaussian image noise, grey levels (same value on B, G, R)
+  int blurSamples = 1;         // motion blur: average of this many renders over the exposure
+  double exposure = 0.5;       // exposure interval in frame intervals (centred on the frame time)
+};
+
+class Scenario {
+ public:
+  // Validates the options (throws Error naming the option) and builds the scene.
+  explicit Scenario(ScenarioKind kind, const ScenarioOptions& options = {});
+
+  ScenarioKind kind() const { return kind_; }
+  std::string name() const { return scenarioName(kind_); }
+  const ScenarioOptions& options() const { return options_; }  // with defaults filled in
+  const PinholeCamera& camera() const { return camera_; }
+  const Scene& scene() const { return *scene_; }
+  int frames() const { return options_.frames; }
+  double rate() const { return options_.rate; }
+  double fps() const { return fps_; }
+  bool isStreet() const { return kind_ == ScenarioKind::StreetTurns; }
+  // Frames of one pass of the script (the default frame count is derived from it).
+  double scriptFrames() const { return scriptFrames_; }
+
+  // Camera pose T_wc at the continuous frame index s (frame i is at s = i, time i / fps).
+  SE3 poseAt(double s) const;
+  double timeAt(double s) const { return s / fps_; }
+
+  // Frame i with the configured blur and noise; depth is always the exact depth at pose i.
+  RenderedImage renderFrame(int i) const;
+  // A sharp, noise-free render at any pose on the path (e.g. the midpoint s = i + 0.5).
+  RenderedImage renderAt(double s) const;
+  RenderedImage renderPose(const SE3& T_wc) const;
+
+  // Ground truth of frames 0 .. frames()-1, timestamps t0 + i / fps.
+  Trajectory groundTruth(double t0 = 0.0) const;
+
+ private:
+  ScenarioKind kind_;
+  ScenarioOptions options_;
+  PinholeCamera camera_;
+  double fps_ = 30.0;
+  double scriptFrames_ = 300.0;
+  PlanarMotion motion_;
+  std::shared_ptr<const Scene> scene_;
+};
+
+// Rotation angle between consecutive frames (frames()-1 values), radians.
+std::vector<double> rotationPerFrame(const Scenario& scenario);
+// Sum of the camera centre displacements between consecutive frames, metres.
+double pathLength(const Scenario& scenario);
+
+// Adds zero-mean Gaussian noise (sigma grey levels, the same value on every channel, so the grey
+// image gets sigma too), deterministic per (seed, frame). colourF is CV_32FC3.
+void addImageNoise(cv::Mat& colourF, double sigma, std::uint64_t seed, int frame);
+
+}  // namespace interpslam

@@ -1,0 +1,504 @@
+// Synthetic sequence renderer: determinism, exact depth, photometric consistency, texture richness,
+// scenario motion profiles, sequence writer layouts, image effects and the CLI.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <numbers>
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "io/trajectory.hpp"
+#include "synth/planar_motion.hpp"
+#include "synth/renderer.hpp"
+#include "synth/scenario.hpp"
+#include "synth/sequence_writer.hpp"
+#include "synth/texture.hpp"
+#include "test_support.hpp"
+#include "util/error.hpp"
+
+using namespace interpslam;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Scenarios are cached per (kind, size, seed) so that the texture banks are built once.
+const Scenario& cached(ScenarioKind kind, int w, int h, std::uint64_t seed = 1) {
+  static std::map<std::tuple<int, int, int, std::uint64_t>, std::unique_ptr<Scenario>> cache;
+  auto key = std::make_tuple(static_cast<int>(kind), w, h, seed);
+  auto& slot = cache[key];
+  if (!slot) {
+    ScenarioOptions o;
+    o.width = w;
+    o.height = h;
+    o.seed = seed;
+    slot = std::make_unique<Scenario>(kind, o);
+  }
+  return *slot;
+}
+
+double maxAbsDiff(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_INF); }
+
+std::size_t countLines(const fs::path& p, bool skipComments) {
+  std::ifstream in(p);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line))
+    if (!line.empty() && !(skipComments && line[0] == '#')) ++n;
+  return n;
+}
+
+void expectSamePose(const SE3& a, const SE3& b, double tol) {
+  EXPECT_LT((a.t - b.t).norm(), tol);
+  EXPECT_LT(rotationAngle(a.R.transpose() * b.R), tol);
+}
+
+double yawOf(const SE3& T) { return std::atan2(T.R(0, 2), T.R(2, 2)); }
+
+}  // namespace
+
+TEST(SynthTexture, DeterministicTileableAndMipmapped) {
+  Texture a = generateTexture(42, 128, TextureStyle::Colourful);
+  Texture b = generateTexture(42, 128, TextureStyle::Colourful);
+  Texture c = generateTexture(43, 128, TextureStyle::Colourful);
+  EXPECT_EQ(maxAbsDiff(a.level(0), b.level(0)), 0.0);
+  EXPECT_GT(cv::norm(a.level(0), c.level(0), cv::NORM_L1) / (128.0 * 128 * 3), 10.0);
+  EXPECT_EQ(a.levels(), 8);  // 128 .. 1
+  // wrap-around: sampling one period away gives the same colour
+  cv::Vec3f s0 = a.sample(10.3f, 77.8f, 0.0f), s1 = a.sample(10.3f + 128, 77.8f - 256, 0.0f);
+  EXPECT_LT(cv::norm(s0 - s1), 1e-3);
+  // tileable: the jump across the border is no larger than typical neighbour differences
+  cv::Mat img;
+  a.level(0).convertTo(img, CV_32FC3);
+  double border = cv::norm(img.col(0), img.col(127), cv::NORM_L1) / 128;
+  double inner = cv::norm(img.col(60), img.col(61), cv::NORM_L1) / 128;
+  EXPECT_LT(border, 3 * inner + 20);
+  // the coarsest level is the mean colour
+  cv::Scalar mean = cv::mean(a.level(0));
+  cv::Vec3b top = a.level(a.levels() - 1).at<cv::Vec3b>(0, 0);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(top[k], mean[k], 3.0);
+}
+
+TEST(SynthRender, SameSeedSameImagesDifferentSeedDifferent) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.seed = 5;
+  Scenario a(ScenarioKind::SlowPan, o), b(ScenarioKind::SlowPan, o);
+  o.seed = 6;
+  Scenario c(ScenarioKind::SlowPan, o);
+  for (int i : {0, 17}) {
+    RenderedImage ia = a.renderFrame(i), ib = b.renderFrame(i), ic = c.renderFrame(i);
+    EXPECT_EQ(maxAbsDiff(ia.colour, ib.colour), 0.0);
+    EXPECT_EQ(maxAbsDiff(ia.depth, ib.depth), 0.0);
+    EXPECT_GT(cv::norm(ia.colour, ic.colour, cv::NORM_L1) / ia.colour.total(), 10.0);
+  }
+  // street too
+  const Scenario& s1 = cached(ScenarioKind::StreetTurns, 160, 120, 1);
+  const Scenario& s2 = cached(ScenarioKind::StreetTurns, 160, 120, 2);
+  EXPECT_GT(cv::norm(s1.renderFrame(3).grey, s2.renderFrame(3).grey, cv::NORM_L1) / (160.0 * 120), 5.0);
+}
+
+TEST(SynthRender, OutputFormats) {
+  const Scenario& sc = cached(ScenarioKind::Spin, 160, 120);
+  RenderedImage img = sc.renderFrame(0);
+  EXPECT_EQ(img.colour.type(), CV_8UC3);
+  EXPECT_EQ(img.grey.type(), CV_8UC1);
+  EXPECT_EQ(img.depth.type(), CV_32F);
+  EXPECT_EQ(img.colour.size(), cv::Size(160, 120));
+  // the room is closed: every pixel has depth
+  EXPECT_EQ(cv::countNonZero(img.depth > 0), 160 * 120);
+  // the street has a sky with depth 0 in the upper part
+  RenderedImage st = cached(ScenarioKind::StreetTurns, 160, 120).renderFrame(0);
+  int sky = 160 * 120 - cv::countNonZero(st.depth > 0);
+  EXPECT_GT(sky, 200);
+  EXPECT_EQ(cv::countNonZero(st.depth(cv::Rect(0, 100, 160, 20)) > 0), 160 * 20);  // ground below
+}
+
+// Every pixel's depth equals a brute-force ray cast (no culling) from the same pose, the
+// unprojected point lies on a scene surface, and it is seen at the same place from another pose.
+TEST(SynthRender, DepthIsExact) {
+  for (ScenarioKind kind : {ScenarioKind::Spin, ScenarioKind::StreetTurns}) {
+    const Scenario& sc = cached(kind, 160, 120);
+    const PinholeCamera& cam = sc.camera();
+    for (int frame : {0, 50, 71}) {
+      SE3 T = sc.poseAt(frame);
+      SE3 T2 = sc.poseAt(frame + 8);
+      cv::Mat depth = sc.renderAt(frame).depth;
+      int checked = 0, consistent = 0, visible = 0;
+      for (int y = 0; y < cam.height; y += 3)
+        for (int x = 0; x < cam.width; x += 3) {
+          Eigen::Vector3d dirCam((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+          auto hit = sc.scene().raycast(T.t, T.R * dirCam);
+          float d = depth.at<float>(y, x);
+          if (!hit) {
+            EXPECT_EQ(d, 0.0f) << x << "," << y;
+            continue;
+          }
+          ASSERT_NEAR(d, hit->t, 1e-5 * hit->t) << "frame " << frame << " pixel " << x << "," << y;
+          Eigen::Vector3d X = T * cam.unproject({x, y}, d);
+          ASSERT_TRUE(sc.scene().onSurface(X, 1e-4 * d + 1e-6)) << x << "," << y;
+          ++checked;
+          // seen from the second pose: the first hit along the ray to X is X unless occluded
+          Eigen::Vector3d Xc2 = T2.inverse() * X;
+          if (Xc2.z() <= 0.05 || !cam.inImage(cam.project(Xc2))) continue;
+          auto hit2 = sc.scene().raycast(T2.t, X - T2.t);
+          ASSERT_TRUE(hit2.has_value());
+          EXPECT_LE(hit2->t, 1.0 + 1e-6);  // nothing is hit behind a surface point
+          ++visible;
+          if (std::abs(hit2->t - 1.0) * (X - T2.t).norm() < 1e-4) ++consistent;
+        }
+      EXPECT_GT(checked, 1000);
+      EXPECT_GT(consistent, visible / 2) << "frame " << frame;
+    }
+  }
+}
+
+// A point visible in two nearby frames has a similar colour in both (ground-truth reprojection).
+TEST(SynthRender, PhotometricConsistencyBetweenNearbyFrames) {
+  for (ScenarioKind kind : {ScenarioKind::SlowPan, ScenarioKind::StreetTurns}) {
+    const Scenario& sc = cached(kind, 320, 240);
+    const PinholeCamera& cam = sc.camera();
+    const int a = 10, b = 12;
+    RenderedImage A = sc.renderFrame(a), B = sc.renderFrame(b);
+    SE3 Ta = sc.poseAt(a), Tb_cw = sc.poseAt(b).inverse();
+    std::vector<double> diffs;
+    for (int y = 4; y < cam.height - 4; y += 4)
+      for (int x = 4; x < cam.width - 4; x += 4) {
+        float d = A.depth.at<float>(y, x);
+        if (d <= 0) continue;
+        Eigen::Vector3d Xb = Tb_cw * (Ta * cam.unproject({x, y}, d));
+        if (Xb.z() <= 0) continue;
+        Eigen::Vector2d uv = cam.project(Xb);
+        int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+        if (u < 1 || v < 1 || u >= cam.width - 1 || v >= cam.height - 1) continue;
+        if (std::abs(B.depth.at<float>(v, u) - Xb.z()) > 0.01 * Xb.z()) continue;  // occluded
+        cv::Mat patch;
+        cv::getRectSubPix(B.grey, cv::Size(1, 1), cv::Point2f(static_cast<float>(uv.x()), static_cast<float>(uv.y())), patch, CV_32F);
+        diffs.push_back(std::abs(patch.at<float>(0, 0) - A.grey.at<uchar>(y, x)));
+      }
+    ASSERT_GT(diffs.size(), 1000u);
+    std::sort(diffs.begin(), diffs.end());
+    EXPECT_LT(diffs[diffs.size() / 2], 6.0) << scenarioName(kind);
+    EXPECT_LT(diffs[diffs.size() * 8 / 10], 20.0) << scenarioName(kind);
+  }
+}
+
+TEST(SynthRender, TexturesAreRichForOrb) {
+  auto orb = cv::ORB::create(2000);
+  for (ScenarioKind kind : {ScenarioKind::Spin, ScenarioKind::Pioneer, ScenarioKind::StreetTurns}) {
+    const Scenario& sc = cached(kind, 640, 480);
+    for (int frame : {0, 60}) {
+      std::vector<cv::KeyPoint> kps;
+      orb->detect(sc.renderFrame(frame).grey, kps);
+      EXPECT_GT(kps.size(), 300u) << scenarioName(kind) << " frame " << frame;
+    }
+  }
+}
+
+TEST(SynthScenario, SpinRateWithSuddenAndRampedOnsets) {
+  for (double rate : {0.10, 0.15}) {
+    ScenarioOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.rate = rate;
+    Scenario sc(ScenarioKind::Spin, o);
+    EXPECT_EQ(sc.frames(), 300);
+    auto rot = rotationPerFrame(sc);
+    double mx = *std::max_element(rot.begin(), rot.end());
+    EXPECT_NEAR(mx, rate, 0.1 * rate);
+    int sudden = 0, ramped = 0;
+    for (std::size_t i = 0; i + 1 < rot.size(); ++i) {
+      if (rot[i] < 0.3 * rate && rot[i + 1] > 0.85 * rate) ++sudden;
+      // ramped: from slow to fast over >= 6 frames with steps smaller than 0.3 rate
+      if (rot[i] < 0.3 * rate && rot[i + 1] < 0.3 * rate + 0.01) {
+        std::size_t j = i + 1;
+        bool smooth = true;
+        while (j < rot.size() && rot[j] < 0.85 * rate) {
+          if (rot[j] - rot[j - 1] > 0.3 * rate) smooth = false;
+          ++j;
+        }
+        if (smooth && j < rot.size() && j - i >= 6 && rot[j] - rot[j - 1] < 0.3 * rate) ++ramped;
+      }
+    }
+    EXPECT_GE(sudden, 2) << rate;
+    EXPECT_GE(ramped, 2) << rate;
+    // slow stretches exist
+    EXPECT_GT(std::count_if(rot.begin(), rot.end(), [](double r) { return r < 0.02; }), 100);
+  }
+}
+
+TEST(SynthScenario, SlowPanIsGentle) {
+  const Scenario& sc = cached(ScenarioKind::SlowPan, 160, 120);
+  auto rot = rotationPerFrame(sc);
+  double mx = *std::max_element(rot.begin(), rot.end());
+  EXPECT_LT(mx, 0.02);
+  EXPECT_GT(mx, 0.004);
+  EXPECT_GT(pathLength(sc), 0.2);
+}
+
+TEST(SynthScenario, PioneerHeightConstantAndYawOnly) {
+  const Scenario& sc = cached(ScenarioKind::Pioneer, 160, 120);
+  EXPECT_GT(sc.frames(), 400);
+  const double rate = sc.rate();
+  SE3 prev = sc.poseAt(0);
+  int abruptStarts = 0, abruptStops = 0;
+  double prevRot = 0, prevRot2 = 0, mx = 0;
+  for (int i = 0; i < sc.frames(); ++i) {
+    SE3 T = sc.poseAt(i);
+    EXPECT_NEAR(T.t.y(), -0.4, 1e-12);
+    EXPECT_NEAR(T.R(1, 1), 1.0, 1e-12);  // camera y stays vertical: rotation only about y
+    EXPECT_NEAR(T.R(1, 0), 0.0, 1e-12);
+    EXPECT_NEAR(T.R(1, 2), 0.0, 1e-12);
+    if (i > 0) {
+      double r = rotationAngle(prev.R.transpose() * T.R);
+      mx = std::max(mx, r);
+      if (prevRot < 1e-9 && r > 0.95 * rate) ++abruptStarts;
+      // the turn ends between two frames: full rate, then at most one partial frame, then zero
+      if (r < 1e-9 && (prevRot > 0.95 * rate || (prevRot2 > 0.95 * rate && prevRot > 1e-9))) ++abruptStops;
+      prevRot2 = prevRot;
+      prevRot = r;
+    }
+    prev = T;
+  }
+  EXPECT_NEAR(mx, rate, 1e-9);
+  EXPECT_EQ(abruptStarts, 4);
+  EXPECT_EQ(abruptStops, 4);
+}
+
+// The camera keeps away from the surfaces it faces (depth valid), and stays inside the room.
+TEST(SynthScenario, RoomCamerasKeepDistance) {
+  for (ScenarioKind kind : {ScenarioKind::SlowPan, ScenarioKind::Spin, ScenarioKind::Pioneer}) {
+    const Scenario& sc = cached(kind, 160, 120);
+    double minDepth = 1e9;
+    for (int i = 0; i < sc.frames(); i += 3) {
+      SE3 T = sc.poseAt(i);
+      EXPECT_TRUE(std::abs(T.t.x()) < 3 && std::abs(T.t.z()) < 2.5 && T.t.y() < 0 && T.t.y() > -3);
+      double mn;
+      cv::minMaxLoc(sc.renderAt(i).depth, &mn);
+      minDepth = std::min(minDepth, mn);
+    }
+    EXPECT_GE(minDepth, 0.8) << scenarioName(kind);
+  }
+}
+
+TEST(SynthScenario, StreetTurnsNinetyDegreesAndClosesTheLoop) {
+  const Scenario& sc = cached(ScenarioKind::StreetTurns, 160, 120);
+  const int n = sc.frames();
+  EXPECT_GT(n, 350);
+  std::vector<double> yaw;
+  for (int i = 0; i < n; ++i) yaw.push_back(yawOf(sc.poseAt(i)));
+  for (int i = 1; i < n; ++i)  // unwrap
+    while (yaw[i] - yaw[i - 1] > kPi) yaw[i] -= 2 * kPi;
+  for (int i = 1; i < n; ++i)
+    while (yaw[i] - yaw[i - 1] < -kPi) yaw[i] += 2 * kPi;
+  // straight stretches (constant heading for >= 15 frames) and the heading change between them
+  std::vector<double> plateaus;
+  int run = 0;
+  for (int i = 1; i < n; ++i) {
+    if (std::abs(yaw[i] - yaw[i - 1]) < 1e-9) {
+      if (++run == 15) plateaus.push_back(yaw[i]);
+    } else {
+      run = 0;
+    }
+  }
+  ASSERT_EQ(plateaus.size(), 5u);
+  for (std::size_t k = 1; k < plateaus.size(); ++k) EXPECT_NEAR(std::abs(plateaus[k] - plateaus[k - 1]), kPi / 2, 1e-6);
+  auto rot = rotationPerFrame(sc);
+  EXPECT_NEAR(*std::max_element(rot.begin(), rot.end()), 0.15, 1e-6);
+  // speed about 1 m/frame on the straights, camera height 1.65 above the ground (y = 1.65)
+  EXPECT_NEAR((sc.poseAt(20).t - sc.poseAt(19).t).norm(), 1.0, 1e-3);
+  expectSamePose(sc.poseAt(0), SE3::identity(), 1e-12);
+  // the loop returns to the start
+  EXPECT_LT((sc.poseAt(n - 1).t - sc.poseAt(0).t).norm(), 1.5);
+  EXPECT_LT((sc.poseAt(sc.scriptFrames()).t - sc.poseAt(0).t).norm(), 1e-6);
+  EXPECT_GT(pathLength(sc), 300.0);
+  // truncation keeps the path
+  ScenarioOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.frames = 50;
+  Scenario shortRun(ScenarioKind::StreetTurns, o);
+  EXPECT_EQ(shortRun.frames(), 50);
+  expectSamePose(shortRun.poseAt(49), sc.poseAt(49), 1e-12);
+}
+
+TEST(SynthScenario, PlanarMotionHeadingIsExactIntegral) {
+  PlanarMotion m({{10, 0.0, 0.2, 1.0, 1.0}, {5, 0.2, 0.2, 1.0, 0.0}}, Eigen::Vector2d::Zero(), 0.0, false);
+  EXPECT_NEAR(m.heading(10), 1.0, 1e-12);
+  EXPECT_NEAR(m.heading(15), 2.0, 1e-12);
+  EXPECT_NEAR(m.heading(5), 0.25, 1e-12);
+  EXPECT_NEAR(m.omega(12), 0.2, 1e-12);
+  EXPECT_NEAR(m.speed(12.5), 0.5, 1e-12);
+  // straight line at heading 0 moves along +z
+  PlanarMotion line({{10, 0, 0, 0.5, 0.5}}, Eigen::Vector2d(1, 2), 0.0, true);
+  EXPECT_LT((line.position(4) - Eigen::Vector2d(1, 4)).norm(), 1e-9);
+  EXPECT_LT((line.position(14) - Eigen::Vector2d(1, 9)).norm(), 1e-9);  // second lap continues
+}
+
+TEST(SynthEffects, NoiseAndBlurChangeTheImage) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  const Scenario& sharp = cached(ScenarioKind::Spin, 160, 120);
+  o.noiseSigma = 5.0;
+  Scenario noisy(ScenarioKind::Spin, o);
+  o.noiseSigma = 0.0;
+  o.blurSamples = 5;
+  Scenario blurred(ScenarioKind::Spin, o);
+  const int frame = 50;  // inside a fast burst
+  RenderedImage s = sharp.renderFrame(frame), n = noisy.renderFrame(frame), b = blurred.renderFrame(frame);
+  cv::Mat diff;
+  cv::absdiff(s.grey, n.grey, diff);
+  double meanNoise = cv::mean(diff)[0];
+  EXPECT_NEAR(meanNoise, 5.0 * std::sqrt(2.0 / kPi), 0.6);  // E|N(0, 5)|
+  EXPECT_EQ(maxAbsDiff(noisy.renderFrame(frame).grey, n.grey), 0.0);  // deterministic
+  EXPECT_GT(maxAbsDiff(noisy.renderFrame(frame + 1).grey, sharp.renderFrame(frame + 1).grey), 0.0);
+  cv::absdiff(s.grey, b.grey, diff);
+  EXPECT_GT(cv::mean(diff)[0], 3.0);
+  EXPECT_EQ(maxAbsDiff(s.depth, b.depth), 0.0);  // depth is the exact pose's
+  EXPECT_EQ(maxAbsDiff(s.depth, n.depth), 0.0);
+  // blur lowers the image gradient energy
+  auto energy = [](const cv::Mat& g) {
+    cv::Mat dx;
+    cv::Sobel(g, dx, CV_32F, 1, 0);
+    return cv::norm(dx, cv::NORM_L2);
+  };
+  EXPECT_LT(energy(b.grey), 0.8 * energy(s.grey));
+}
+
+TEST(SynthScenario, OptionsAreValidated) {
+  ScenarioOptions o;
+  o.frames = 1;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.rate = -0.1;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.width = 8;
+  o.height = 8;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.blurSamples = 0;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  EXPECT_THROW(parseScenarioKind("spinning"), Error);
+  EXPECT_EQ(parseScenarioKind("street-turns"), ScenarioKind::StreetTurns);
+  EXPECT_THROW(parseSequenceLayout("euroc"), Error);
+}
+
+TEST(SynthWriter, TumLayout) {
+  test::TempDir dir("synth_tum");
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.frames = 6;
+  Scenario sc(ScenarioKind::Spin, o);
+  fs::path out = dir / "seq";
+  SequenceSummary s = writeSequence(sc, out, SequenceLayout::Tum);
+  EXPECT_EQ(s.frames, 6);
+  EXPECT_NEAR(s.seconds, 0.2, 1e-12);
+  EXPECT_GT(s.renderFps, 0);
+  for (const char* f : {"rgb.txt", "depth.txt", "associations.txt", "groundtruth.txt", "settings.yaml"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_EQ(countLines(out / "rgb.txt", true), 6u);
+  EXPECT_EQ(countLines(out / "rgb.txt", false), 9u);  // three '#' header lines
+  EXPECT_EQ(countLines(out / "associations.txt", true), 6u);
+  EXPECT_TRUE(fs::exists(out / "rgb" / "1000.000000.png"));
+  EXPECT_TRUE(fs::exists(out / "depth" / "1000.166667.png"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+
+  cv::Mat rgb = cv::imread((out / "rgb" / "1000.033333.png").string(), cv::IMREAD_UNCHANGED);
+  cv::Mat d16 = cv::imread((out / "depth" / "1000.033333.png").string(), cv::IMREAD_UNCHANGED);
+  RenderedImage ref = sc.renderFrame(1);
+  ASSERT_EQ(rgb.type(), CV_8UC3);
+  ASSERT_EQ(d16.type(), CV_16U);
+  EXPECT_EQ(maxAbsDiff(rgb, ref.colour), 0.0);
+  cv::Mat d;
+  d16.convertTo(d, CV_32F, 1.0 / kDepthMapFactor);
+  EXPECT_LT(maxAbsDiff(d, ref.depth), 0.6 / kDepthMapFactor);
+
+  Trajectory gt = readTumTrajectory(out / "groundtruth.txt");
+  ASSERT_EQ(gt.size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(gt[i].timestamp, 1000.0 + i / 30.0, 1e-6);
+    expectSamePose(gt[i].T_wc, sc.poseAt(i), 1e-7);
+  }
+  std::string yaml = test::readText(out / "settings.yaml");
+  EXPECT_EQ(yaml.rfind("%YAML:1.0\n", 0), 0u);
+  for (const char* key : {"Camera.fx: 131.25", "Camera.cx: 79.5", "Camera.cy: 59.5", "Camera.fps: 30.0",
+                          "DepthMapFactor: 5000.0", "ORBextractor.nFeatures:", "ThDepth:", "Camera.bf:", "Camera.k3: 0.0"})
+    EXPECT_NE(yaml.find(key), std::string::npos) << key;
+
+  // a previous synth output is replaced; a foreign non-empty folder is refused
+  o.frames = 3;
+  Scenario shorter(ScenarioKind::Spin, o);
+  writeSequence(shorter, out, SequenceLayout::Tum);
+  EXPECT_EQ(countLines(out / "rgb.txt", true), 3u);
+  EXPECT_FALSE(fs::exists(out / "rgb" / "1000.166667.png"));
+  test::writeText(dir / "other" / "notes.txt", "mine");
+  EXPECT_THROW(writeSequence(shorter, dir / "other", SequenceLayout::Tum), Error);
+  EXPECT_TRUE(fs::exists(dir / "other" / "notes.txt"));
+}
+
+TEST(SynthWriter, KittiLayout) {
+  test::TempDir dir("synth_kitti");
+  ScenarioOptions o;
+  o.width = 200;
+  o.height = 60;
+  o.frames = 5;
+  Scenario sc(ScenarioKind::StreetTurns, o);
+  fs::path out = dir / "seq";
+  writeSequence(sc, out, SequenceLayout::Kitti);
+  for (const char* f : {"times.txt", "calib.txt", "poses.txt", "settings.yaml", "image_0/000000.png", "image_0/000004.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "image_0/000005.png"));
+  cv::Mat g = cv::imread((out / "image_0/000002.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(g.type(), CV_8UC1);
+  EXPECT_EQ(maxAbsDiff(g, sc.renderFrame(2).grey), 0.0);
+  Trajectory traj = readKittiTrajectory(out / "poses.txt", out / "times.txt");
+  ASSERT_EQ(traj.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(traj[i].timestamp, i * 0.1, 1e-9);
+    expectSamePose(traj[i].T_wc, sc.poseAt(i), 1e-7);
+  }
+  std::string calib = test::readText(out / "calib.txt");
+  EXPECT_EQ(calib.rfind("P0: ", 0), 0u);
+  EXPECT_NE(calib.find("\nP1: "), std::string::npos);
+  char bf[64];
+  std::snprintf(bf, sizeof bf, "%.12e", -sc.camera().fx * 0.54);
+  EXPECT_NE(calib.find(bf), std::string::npos);
+  std::string yaml = test::readText(out / "settings.yaml");
+  EXPECT_NE(yaml.find("ORBextractor.nFeatures: 2000"), std::string::npos);
+  EXPECT_NE(yaml.find("Camera.fps: 10.0"), std::string::npos);
+  EXPECT_EQ(yaml.find("DepthMapFactor"), std::string::npos);
+}
+
+TEST(SynthCli, BadValuesAreOneLineErrors) {
+  test::TempDir dir("synth_cli");
+  std::string out = (dir / "o").string();
+  struct Case {
+    std::string args, needle;
+  };
+  for (const Case& c : {Case{"synth nope --out " + out, "unknown scenario"},
+                        Case{"synth spin --out " + out + " --size 10x", "--size"},
+                        Case{"synth spin --out " + out + " --size 640", "--size"},
+                        Case{"synth spin --out " + out + " --frames 1", "--frames"},
+                        Case{"synth spin --out " + out + " --rate -0.1", "--rate"},
+                        Case{"synth spin --out " + out + " --layout euroc", "layout"}}) {
+    auto r = test::runCli(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.needle), std::string::npos) << c.args << "\n" << r.output;
+  }
+  auto ok = test::runCli("synth slow-pan --out " + out + " --frames 3 --size 64x48 --quiet");
+  EXPECT_EQ(ok.exitCode, 0) << ok.output;
+  EXPECT_NE(ok.output.find("frames/s"), std::string::npos) << ok.output;
+  EXPECT_TRUE(fs::exists(dir / "o" / "groundtruth.txt"));
+}
