@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "util/error.hpp"
+
 namespace interpslam::cli {
 
 struct Command {
@@ -18,5 +20,6 @@ using Commands = std::vector<Command>;
 void addEvalCommand(CLI::App& root, Commands& cmds);
 void addSynthCommand(CLI::App& root, Commands& cmds);
 void addDemoCommand(CLI::App& root, Commands& cmds);
+void addRunCommand(CLI::App& root, Commands& cmds);
 
 }  // namespace interpslam::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   root.set_version_flag("--version", "interpslam 0.1.0");
   cli::Commands cmds;
   cli::addSynthCommand(root, cmds);
+  cli::addRunCommand(root, cmds);
   cli::addEvalCommand(root, cmds);
   cli::addDemoCommand(root, cmds);
   try {

@@ -32,7 +32,7 @@ void KeyFrame::erasePoint(MapPoint* mp) {
 int KeyFrame::trackedPoints(int minObs) const {
   int n = 0;
   for (MapPoint* mp : points)
-    if (mp && !mp->bad && (minObs <= 0 || static_cast<int>(mp->observations.size()) >= minObs)) ++n;
+    if (mp && !mp->bad && (minObs <= 0 || mp->numObservations >= minObs)) ++n;
   return n;
 }
 
@@ -169,7 +169,11 @@ void KeyFrame::setBad() {
     if (parent) parent->children.insert(child);
   }
   children.clear();
-  if (parent) parent->children.erase(this);
+  if (parent) {
+    parent->children.erase(this);
+    T_cp = T_cw * parent->T_cw.inverse();
+  }
+  culled = parent != nullptr;
   bad = true;
 }
 

@@ -39,7 +39,9 @@ class KeyFrame {
   KeyFrame* parent = nullptr;
   std::set<KeyFrame*, ById> children;
   bool bad = false;
-  bool origin = false;  // the first keyframe of the map: never culled, root of the spanning tree
+  bool origin = false;
+  bool culled = false;  // removed by keyframe culling (setBad); the trajectory follows T_cp to the parent
+  SE3 T_cp;  // pose relative to the parent, frozen when the keyframe turns bad (for the trajectory)  // the first keyframe of the map: never culled, root of the spanning tree
 
   // --- local-mapping temporaries
   std::uint64_t localBAForKF = UINT64_MAX, fixedBAForKF = UINT64_MAX;
@@ -53,7 +55,7 @@ class KeyFrame {
   void addPoint(MapPoint* mp, int index) { points[index] = mp; }
   void erasePoint(int index) { points[index] = nullptr; }
   void erasePoint(MapPoint* mp);
-  // Points observed by at least minObservations keyframes (0: all good points).
+  // Points with at least minObservations observations (RGB-D ones count twice, as ORB-SLAM2; 0: all).
   int trackedPoints(int minObservations) const;
   std::vector<MapPoint*> goodPoints() const;
 

@@ -20,6 +20,11 @@ MapPoint* Map::createMapPoint(const Eigen::Vector3d& Xw, KeyFrame* reference) {
   return mp;
 }
 
+void Map::purgeBad() {
+  for (auto it = keyFrames_.begin(); it != keyFrames_.end();) it = (*it)->bad ? keyFrames_.erase(it) : std::next(it);
+  for (auto it = mapPoints_.begin(); it != mapPoints_.end();) it = (*it)->bad ? mapPoints_.erase(it) : std::next(it);
+}
+
 void Map::clear() {
   for (KeyFrame* kf : keyFrames_) kf->bad = true;
   for (MapPoint* mp : mapPoints_) mp->bad = true;

@@ -42,6 +42,8 @@ class Map {
   std::uint64_t keyFramesCreated() const { return nextKeyFrameId_; }
   KeyFrame* origin() const { return origin_; }
 
+  // Drops keyframes and points flagged bad from the active sets.
+  void purgeBad();
   // Forgets the active map (tracking reset); objects stay allocated until the Map dies.
   void clear();
 

@@ -1,0 +1,477 @@
+#include "slam/local_mapping.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <shared_mutex>
+
+#include "features/descriptor_distance.hpp"
+#include "features/orb_matcher.hpp"
+#include "geometry/triangulation.hpp"
+#include "slam/map_bundle.hpp"
+
+namespace interpslam {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// F12 with x1^T F12 x2 = 0 (pixels), from the poses of two keyframes sharing one camera.
+Eigen::Matrix3d fundamental12(const KeyFrame& k1, const KeyFrame& k2) {
+  const Eigen::Matrix3d R12 = k1.T_cw.R * k2.T_cw.R.transpose();
+  const Eigen::Vector3d t12 = -R12 * k2.T_cw.t + k1.T_cw.t;
+  const Eigen::Matrix3d K = k1.rig->camera.K();
+  const Eigen::Matrix3d Kinv = K.inverse();
+  return Kinv.transpose() * skew(t12) * R12 * Kinv;
+}
+
+}  // namespace
+
+LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded) : map_(map), rgbd_(rgbd), threaded_(threaded) {
+  if (threaded_) thread_ = std::thread([this] { worker(); });
+}
+
+LocalMapping::~LocalMapping() { finish(); }
+
+void LocalMapping::insertKeyFrame(KeyFrame* kf) {
+  {
+    std::lock_guard lock(queueMutex_);
+    queue_.push_back(kf);
+    idle_ = false;
+    abortBA_ = true;
+  }
+  queueCv_.notify_one();
+}
+
+std::size_t LocalMapping::queueSize() const {
+  std::lock_guard lock(queueMutex_);
+  return queue_.size();
+}
+
+void LocalMapping::reset() {
+  std::unique_lock lock(queueMutex_);
+  queue_.clear();
+  idleCv_.wait(lock, [this] { return !busy_; });
+  recentPoints_.clear();
+  idle_ = true;
+}
+
+void LocalMapping::runUntilIdle() {
+  if (threaded_) {
+    std::unique_lock lock(queueMutex_);
+    idleCv_.wait(lock, [this] { return queue_.empty() && !busy_; });
+    return;
+  }
+  for (;;) {
+    KeyFrame* kf = nullptr;
+    {
+      std::lock_guard lock(queueMutex_);
+      if (queue_.empty()) break;
+      kf = queue_.front();
+      queue_.pop_front();
+    }
+    processKeyFrame(kf);
+  }
+  idle_ = true;
+}
+
+void LocalMapping::finish() {
+  if (!threaded_) {
+    runUntilIdle();
+    return;
+  }
+  {
+    std::lock_guard lock(queueMutex_);
+    if (stop_) return;
+    stop_ = true;
+  }
+  queueCv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+LocalMappingStats LocalMapping::stats() const {
+  std::lock_guard lock(statsMutex_);
+  return stats_;
+}
+
+void LocalMapping::worker() {
+  for (;;) {
+    KeyFrame* kf = nullptr;
+    {
+      std::unique_lock lock(queueMutex_);
+      queueCv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) {
+        if (stop_) break;
+        continue;
+      }
+      kf = queue_.front();
+      queue_.pop_front();
+      busy_ = true;
+      idle_ = false;
+    }
+    processKeyFrame(kf);
+    {
+      std::lock_guard lock(queueMutex_);
+      busy_ = false;
+      if (queue_.empty()) idle_ = true;
+    }
+    idleCv_.notify_all();
+  }
+  std::lock_guard lock(queueMutex_);
+  busy_ = false;
+  idle_ = true;
+  idleCv_.notify_all();
+}
+
+void LocalMapping::processKeyFrame(KeyFrame* kf) {
+  auto t0 = std::chrono::steady_clock::now();
+  {
+    std::unique_lock lock(map_.mutex());
+    if (kf->bad) return;
+    processNewKeyFrame(kf);
+    cullRecentPoints(kf);
+    createNewMapPoints(kf);
+  }
+  bool more;
+  {
+    std::lock_guard lock(queueMutex_);
+    more = !queue_.empty();
+  }
+  if (!more) {
+    {
+      std::unique_lock lock(map_.mutex());
+      searchInNeighbors(kf);
+    }
+    abortBA_ = false;
+    if (map_.numKeyFrames() > 2) {
+      auto tb = std::chrono::steady_clock::now();
+      std::vector<KeyFrame*> local;
+      {
+        std::shared_lock lock(map_.mutex());
+        local.push_back(kf);
+        for (KeyFrame* n : kf->ordered)
+          if (!n->bad) local.push_back(n);
+      }
+      bundleAdjustKeyFrames(map_, local, {}, 10, /*alreadyLocked=*/false, /*fixOrigin=*/true, /*twoPasses=*/true);
+      std::lock_guard lock(statsMutex_);
+      stats_.bundleAdjustments++;
+      stats_.bundleMs += msSince(tb);
+    }
+    std::unique_lock lock(map_.mutex());
+    cullKeyFrames(kf);
+    map_.purgeBad();
+  }
+  std::lock_guard lock(statsMutex_);
+  stats_.keyFramesProcessed++;
+  stats_.totalMs += msSince(t0);
+}
+
+void LocalMapping::processNewKeyFrame(KeyFrame* kf) {
+  for (int i = 0; i < kf->size(); ++i) {
+    MapPoint* mp = kf->points[i];
+    if (!mp) continue;
+    if (mp->bad) {
+      kf->points[i] = mp->resolve();
+      mp = kf->points[i];
+      if (!mp) continue;
+    }
+    if (!mp->isObservedBy(kf)) {
+      mp->addObservation(kf, i);
+      mp->updateNormalAndDepth();
+      mp->computeDistinctiveDescriptor();
+    } else if (mp->indexIn(kf) != i) {
+      kf->points[i] = nullptr;  // matched twice in the frame: keep the first association
+    } else {
+      recentPoints_.push_back(mp);  // created for this keyframe by tracking (RGB-D)
+    }
+  }
+  kf->updateConnections();
+}
+
+void LocalMapping::cullRecentPoints(KeyFrame* kf) {
+  const int thObs = rgbd_ ? 3 : 2;
+  for (auto it = recentPoints_.begin(); it != recentPoints_.end();) {
+    MapPoint* mp = *it;
+    if (mp->bad) {
+      it = recentPoints_.erase(it);
+    } else if (mp->foundRatio() < 0.25f) {
+      mp->setBad();
+      map_.eraseMapPoint(mp);
+      it = recentPoints_.erase(it);
+      std::lock_guard lock(statsMutex_);
+      stats_.pointsCulled++;
+    } else if (kf->id >= mp->firstKeyFrameId + 2 && static_cast<int>(mp->numObservations) <= thObs) {
+      mp->setBad();
+      map_.eraseMapPoint(mp);
+      it = recentPoints_.erase(it);
+      std::lock_guard lock(statsMutex_);
+      stats_.pointsCulled++;
+    } else if (kf->id >= mp->firstKeyFrameId + 3) {
+      it = recentPoints_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void LocalMapping::createNewMapPoints(KeyFrame* kf) {
+  const int nn = rgbd_ ? 10 : 20;
+  std::vector<KeyFrame*> neighbours = kf->bestCovisibles(nn);
+  const PinholeCamera& cam = kf->rig->camera;
+  const Eigen::Matrix3d K = cam.K(), Kinv = K.inverse();
+  const ScaleInfo& sc = *kf->scale;
+  const float ratioFactor = 1.5f * sc.scaleFactor;
+  const Eigen::Vector3d Ow1 = kf->cameraCenter();
+  const SE3& T1 = kf->T_cw;
+  const double mb = kf->rig->bf / cam.fx;
+  const Matrix34d P1 = projectionMatrix(K, T1);
+  int created = 0;
+
+  for (KeyFrame* kf2 : neighbours) {
+    if (kf2->bad) continue;
+    const Eigen::Vector3d Ow2 = kf2->cameraCenter();
+    const double baseline = (Ow2 - Ow1).norm();
+    if (rgbd_) {
+      if (baseline < mb) continue;
+    } else {
+      float median2 = kf2->sceneMedianDepth();
+      if (median2 <= 0 || baseline / median2 < 0.01) continue;
+    }
+    const SE3& T2 = kf2->T_cw;
+    const Matrix34d P2 = projectionMatrix(K, T2);
+    const Eigen::Matrix3d F12 = fundamental12(*kf, *kf2);
+    // epipole of camera 1 in image 2 (monocular: reject matches near it)
+    Eigen::Vector3d C1in2 = T2 * Ow1;
+    const double ex = cam.fx * C1in2.x() / C1in2.z() + cam.cx, ey = cam.fy * C1in2.y() / C1in2.z() + cam.cy;
+
+    // unmatched keypoints of both keyframes, brute force with the epipolar constraint
+    std::vector<int> free2;
+    for (int j = 0; j < kf2->size(); ++j)
+      if (!kf2->points[j]) free2.push_back(j);
+    std::vector<int> match12(kf->size(), -1);
+    std::vector<int> best1For2(kf2->size(), -1), bestDistFor2(kf2->size(), 256);
+    RotationHistogram hist;
+    for (int i = 0; i < kf->size(); ++i) {
+      if (kf->points[i]) continue;
+      const cv::KeyPoint& k1 = kf->keysUn[i];
+      const bool stereo1 = kf->uRight[i] >= 0;
+      const uint8_t* d1 = kf->descriptors.ptr<uint8_t>(i);
+      const Eigen::Vector3d l = Eigen::Vector3d(k1.pt.x, k1.pt.y, 1.0).transpose() * F12;  // line in image 2
+      const double lnorm2 = l.x() * l.x() + l.y() * l.y();
+      if (lnorm2 == 0) continue;
+      int bestDist = OrbMatcher::TH_LOW, bestIdx = -1;
+      for (int j : free2) {
+        const uint8_t* d2 = kf2->descriptors.ptr<uint8_t>(j);
+        int dist = descriptorDistance(d1, d2);
+        if (dist > bestDist) continue;
+        const cv::KeyPoint& k2 = kf2->keysUn[j];
+        const bool stereo2 = kf2->uRight[j] >= 0;
+        if (!stereo1 && !stereo2) {
+          double dx = ex - k2.pt.x, dy = ey - k2.pt.y;
+          if (dx * dx + dy * dy < 100.0 * sc.scale[k2.octave]) continue;
+        }
+        double num = l.x() * k2.pt.x + l.y() * k2.pt.y + l.z();
+        if (num * num / lnorm2 >= 3.84 * sc.sigma2[k2.octave]) continue;
+        bestDist = dist;
+        bestIdx = j;
+      }
+      if (bestIdx >= 0 && bestDist < bestDistFor2[bestIdx]) {
+        if (best1For2[bestIdx] >= 0) match12[best1For2[bestIdx]] = -1;
+        best1For2[bestIdx] = i;
+        bestDistFor2[bestIdx] = bestDist;
+        match12[i] = bestIdx;
+      }
+    }
+    for (int i = 0; i < kf->size(); ++i)
+      if (match12[i] >= 0) hist.add(kf->keysUn[i].angle, kf2->keysUn[match12[i]].angle, i);
+    for (int i : hist.inconsistent()) match12[i] = -1;
+
+    for (int i = 0; i < kf->size(); ++i) {
+      const int j = match12[i];
+      if (j < 0 || kf->points[i] || kf2->points[j]) continue;
+      const cv::KeyPoint& k1 = kf->keysUn[i];
+      const cv::KeyPoint& k2 = kf2->keysUn[j];
+      const float ur1 = kf->uRight[i], ur2 = kf2->uRight[j];
+      const bool stereo1 = ur1 >= 0, stereo2 = ur2 >= 0;
+      const Eigen::Vector3d xn1 = Kinv * Eigen::Vector3d(k1.pt.x, k1.pt.y, 1.0);
+      const Eigen::Vector3d xn2 = Kinv * Eigen::Vector3d(k2.pt.x, k2.pt.y, 1.0);
+      const Eigen::Vector3d ray1 = T1.R.transpose() * xn1, ray2 = T2.R.transpose() * xn2;
+      const double cosRays = ray1.dot(ray2) / (ray1.norm() * ray2.norm());
+      double cosStereo1 = 2.0, cosStereo2 = 2.0;
+      if (stereo1) cosStereo1 = std::cos(2.0 * std::atan2(mb / 2.0, kf->depth[i]));
+      if (stereo2) cosStereo2 = std::cos(2.0 * std::atan2(mb / 2.0, kf2->depth[j]));
+      const double cosStereo = std::min(cosStereo1, cosStereo2);
+      Eigen::Vector3d X;
+      if (cosRays < cosStereo && cosRays > 0 && (stereo1 || stereo2 || cosRays < 0.9998)) {
+        X = triangulateLinear(P1, P2, {k1.pt.x, k1.pt.y}, {k2.pt.x, k2.pt.y});
+        if (!X.allFinite()) continue;
+      } else if (stereo1 && cosStereo1 < cosStereo2) {
+        X = *kf->unproject(i);
+      } else if (stereo2 && cosStereo2 < cosStereo1) {
+        X = *kf2->unproject(j);
+      } else {
+        continue;  // no parallax
+      }
+      const Eigen::Vector3d X1 = T1 * X, X2 = T2 * X;
+      if (X1.z() <= 0 || X2.z() <= 0) continue;
+      auto reprojOk = [&](const Eigen::Vector3d& Xc, const cv::KeyPoint& k, float ur) {
+        const double u = cam.fx * Xc.x() / Xc.z() + cam.cx, v = cam.fy * Xc.y() / Xc.z() + cam.cy;
+        const double du = u - k.pt.x, dv = v - k.pt.y;
+        const double s2 = sc.sigma2[k.octave];
+        if (ur < 0) return du * du + dv * dv <= 5.991 * s2;
+        const double dr = (u - kf->rig->bf / Xc.z()) - ur;
+        return du * du + dv * dv + dr * dr <= 7.8 * s2;
+      };
+      if (!reprojOk(X1, k1, ur1) || !reprojOk(X2, k2, ur2)) continue;
+      const double dist1 = (X - Ow1).norm(), dist2 = (X - Ow2).norm();
+      if (dist1 == 0 || dist2 == 0) continue;
+      const float ratioDist = static_cast<float>(dist2 / dist1);
+      const float ratioOctave = sc.scale[k1.octave] / sc.scale[k2.octave];
+      if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
+      MapPoint* mp = map_.createMapPoint(X, kf);
+      mp->addObservation(kf, i);
+      mp->addObservation(kf2, j);
+      kf->addPoint(mp, i);
+      kf2->addPoint(mp, j);
+      mp->computeDistinctiveDescriptor();
+      mp->updateNormalAndDepth();
+      recentPoints_.push_back(mp);
+      ++created;
+    }
+  }
+  std::lock_guard lock(statsMutex_);
+  stats_.pointsTriangulated += created;
+}
+
+int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, float th) {
+  const PinholeCamera& cam = target->rig->camera;
+  const ScaleInfo& sc = *target->scale;
+  const Eigen::Vector3d Ow = target->cameraCenter();
+  const cv::Rect2f& b = target->rig->bounds;
+  std::vector<int> cand;
+  int fused = 0;
+  for (MapPoint* mp : points) {
+    if (!mp || mp->bad || mp->isObservedBy(target)) continue;
+    const Eigen::Vector3d Xc = target->T_cw * mp->position;
+    if (Xc.z() <= 0) continue;
+    const double u = cam.fx * Xc.x() / Xc.z() + cam.cx, v = cam.fy * Xc.y() / Xc.z() + cam.cy;
+    if (u < b.x || u > b.x + b.width || v < b.y || v > b.y + b.height) continue;
+    const Eigen::Vector3d PO = mp->position - Ow;
+    const float dist = static_cast<float>(PO.norm());
+    if (dist < 0.8f * mp->minDistance || dist > 1.2f * mp->maxDistance) continue;
+    if (PO.dot(mp->normal) < 0.5 * dist) continue;
+    const int level = sc.predictLevel(mp->maxDistance, dist);
+    const float radius = th * sc.scale[level];
+    target->grid.featuresInArea(static_cast<float>(u), static_cast<float>(v), radius, std::max(0, level - 1), level,
+                                cand);
+    const double ur = u - target->rig->bf / Xc.z();
+    int bestDist = 256, bestIdx = -1;
+    for (int idx : cand) {
+      const cv::KeyPoint& k = target->keysUn[idx];
+      const double du = u - k.pt.x, dv = v - k.pt.y;
+      double e2 = du * du + dv * dv;
+      double chi = 5.99;
+      if (target->uRight[idx] >= 0) {
+        const double dr = ur - target->uRight[idx];
+        e2 += dr * dr;
+        chi = 7.8;
+      }
+      if (e2 * sc.invSigma2[k.octave] > chi) continue;
+      int d = descriptorDistance(mp->descriptor, 0, target->descriptors, idx);
+      if (d < bestDist) {
+        bestDist = d;
+        bestIdx = idx;
+      }
+    }
+    if (bestIdx < 0 || bestDist > OrbMatcher::TH_LOW) continue;
+    MapPoint* existing = target->points[bestIdx];
+    if (existing && !existing->bad) {
+      if (existing == mp) continue;
+      if (existing->numObservations > mp->numObservations) {
+        mp->replaceWith(existing);
+        map_.eraseMapPoint(mp);
+      } else {
+        existing->replaceWith(mp);
+        map_.eraseMapPoint(existing);
+      }
+    } else {
+      mp->addObservation(target, bestIdx);
+      target->addPoint(mp, bestIdx);
+    }
+    ++fused;
+  }
+  return fused;
+}
+
+void LocalMapping::searchInNeighbors(KeyFrame* kf) {
+  const int nn = rgbd_ ? 10 : 20;
+  std::vector<KeyFrame*> targets;
+  std::set<KeyFrame*, ById> seen{kf};
+  for (KeyFrame* n : kf->bestCovisibles(nn)) {
+    if (n->bad || !seen.insert(n).second) continue;
+    targets.push_back(n);
+  }
+  const std::size_t first = targets.size();
+  for (std::size_t k = 0; k < first; ++k)
+    for (KeyFrame* n2 : targets[k]->bestCovisibles(5))
+      if (!n2->bad && seen.insert(n2).second) targets.push_back(n2);
+
+  int fused = 0;
+  std::vector<MapPoint*> own = kf->goodPoints();
+  for (KeyFrame* t : targets) fused += fuse(t, own, 3.0f);
+  std::vector<MapPoint*> candidates;
+  std::set<MapPoint*, ById> cseen;
+  for (KeyFrame* t : targets)
+    for (MapPoint* mp : t->points)
+      if (mp && !mp->bad && cseen.insert(mp).second) candidates.push_back(mp);
+  fused += fuse(kf, candidates, 3.0f);
+  for (MapPoint* mp : kf->points)
+    if (mp && !mp->bad) {
+      mp->computeDistinctiveDescriptor();
+      mp->updateNormalAndDepth();
+    }
+  kf->updateConnections();
+  std::lock_guard lock(statsMutex_);
+  stats_.pointsFused += fused;
+}
+
+void LocalMapping::cullKeyFrames(KeyFrame* kf) {
+  const int thObs = 3;
+  int culled = 0;
+  std::vector<KeyFrame*> neighbours = kf->ordered;
+  for (KeyFrame* k2 : neighbours) {
+    if (k2->bad || k2->origin) continue;
+    int redundant = 0, total = 0;
+    for (int i = 0; i < k2->size(); ++i) {
+      MapPoint* mp = k2->points[i];
+      if (!mp || mp->bad) continue;
+      if (rgbd_ && (k2->depth[i] > k2->rig->closeDepth || k2->depth[i] < 0)) continue;
+      ++total;
+      if (mp->numObservations <= thObs) continue;
+      const int level = k2->keysUn[i].octave;
+      int n = 0;
+      for (const auto& [k3, idx] : mp->observations) {
+        if (k3 == k2) continue;
+        if (k3->keysUn[idx].octave <= level + 1 && ++n >= thObs) break;
+      }
+      if (n >= thObs) ++redundant;
+    }
+    if (total > 0 && redundant > 0.9 * total) {
+      k2->setBad();
+      map_.eraseKeyFrame(k2);
+      ++culled;
+    }
+  }
+  std::lock_guard lock(statsMutex_);
+  stats_.keyFramesCulled += culled;
+}
+
+}  // namespace interpslam

@@ -1,0 +1,194 @@
+#include "slam/sequence_runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+
+#include "io/trajectory.hpp"
+#include "slam/system.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/progress.hpp"
+
+namespace interpslam {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+TimingStats timing(std::vector<double> v) {
+  TimingStats t;
+  if (v.empty()) return t;
+  t.mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  std::sort(v.begin(), v.end());
+  t.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  t.p95 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * v.size())) - 1)];
+  t.max = v.back();
+  return t;
+}
+
+nlohmann::json toJson(const TimingStats& t) {
+  return {{"median", t.median}, {"mean", t.mean}, {"p95", t.p95}, {"max", t.max}};
+}
+
+}  // namespace
+
+RunSummary runSequence(const RunOptions& o) {
+  // --- check everything before any work
+  Settings settings = loadSettings(o.settings);
+  DatasetOptions dopt;
+  dopt.depthMapFactor = settings.depthMapFactor;
+  dopt.fps = settings.fps;
+  dopt.useDepth = o.mode != "mono";
+  auto dataset = openDataset(o.dataset, o.format, dopt);
+  bool rgbd = o.mode == "rgbd" || (o.mode.empty() && dataset->hasDepth());
+  if (o.mode != "" && o.mode != "mono" && o.mode != "rgbd")
+    throw Error("--mode: '" + o.mode + "' is not one of mono, rgbd");
+  if (rgbd && !dataset->hasDepth())
+    throw Error(o.dataset.string(), "--mode rgbd needs depth images, and this dataset has none");
+  if (rgbd && settings.bf <= 0)
+    throw Error(o.settings.string(), "key Camera.bf: missing or zero (needed for RGB-D)");
+  if (dataset->size() < 2) throw Error(o.dataset.string(), "needs at least 2 frames");
+  // image size: the settings' when given, else the first image's
+  {
+    FrameData first = dataset->load(0);
+    if (settings.camera.width > 0 && settings.camera.height > 0 &&
+        (first.image.cols != settings.camera.width || first.image.rows != settings.camera.height))
+      throw Error(first.imagePath.string(), "image is " + std::to_string(first.image.cols) + "x" +
+                                                std::to_string(first.image.rows) + " but " + o.settings.string() +
+                                                " says " + std::to_string(settings.camera.width) + "x" +
+                                                std::to_string(settings.camera.height));
+    settings.camera.width = first.image.cols;
+    settings.camera.height = first.image.rows;
+  }
+  dopt.expectedWidth = settings.camera.width;
+  dopt.expectedHeight = settings.camera.height;
+  dataset = openDataset(o.dataset, dataset->format(), dopt);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
+
+  // --- run
+  SystemOptions so;
+  so.rgbd = rgbd;
+  so.sequential = o.sequential;
+  so.seed = o.seed;
+  System system(settings, so);
+  std::size_t n = dataset->size();
+  if (o.maxFrames) n = std::min(n, *o.maxFrames);
+  RunSummary s;
+  s.mode = rgbd ? "rgbd" : "mono";
+  Progress progress("interpslam run", n, o.quiet);
+  nlohmann::json perFrame = nlohmann::json::array();
+  std::vector<double> trackMs, extractMs;
+  double matches = 0, inliers = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < n; ++i) {
+    FrameData f = dataset->load(i);
+    FrameResult r = system.track(f.image, f.depth, f.timestamp, false);
+    ++s.frames;
+    if (r.tracked) {
+      ++s.tracked;
+      if (!s.firstTrackedFrame) s.firstTrackedFrame = i;
+    }
+    if (r.state == TrackingState::Lost) ++s.lost;
+    s.relocalized += r.relocalized;
+    s.resets += r.reset;
+    s.initializations += r.initialized;
+    trackMs.push_back(r.trackMs);
+    extractMs.push_back(r.extractMs);
+    matches += r.matches;
+    inliers += r.inliers;
+    perFrame.push_back({{"index", i},
+                        {"timestamp", r.timestamp},
+                        {"state", toString(r.state)},
+                        {"tracked", r.tracked},
+                        {"keypoints", r.keypoints},
+                        {"matches", r.matches},
+                        {"inliers", r.inliers},
+                        {"keyframe", r.newKeyFrame},
+                        {"relocalized", r.relocalized},
+                        {"reset", r.reset},
+                        {"track_ms", r.trackMs},
+                        {"extract_ms", r.extractMs}});
+    progress.update(i + 1);
+  }
+  system.finish();
+  progress.finish();
+  s.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.fps = s.wallSeconds > 0 ? s.frames / s.wallSeconds : 0;
+  s.trackingMs = timing(trackMs);
+  s.extractMs = timing(extractMs);
+  s.meanMatches = s.frames ? matches / s.frames : 0;
+  s.meanInliers = s.frames ? inliers / s.frames : 0;
+  s.keyFrames = system.numKeyFrames();
+  s.mapPoints = system.numMapPoints();
+
+  // --- outputs (atomic)
+  s.trajectoryFile = o.out / "trajectory.txt";
+  s.keyFramesFile = o.out / "keyframes.txt";
+  s.statsFile = o.out / "stats.json";
+  writeTumTrajectory(s.trajectoryFile, system.trajectory());
+  writeTumTrajectory(s.keyFramesFile, system.keyFrameTrajectory());
+  LocalMappingStats ms = system.mappingStats();
+  nlohmann::json j = {
+      {"dataset", o.dataset.string()},
+      {"settings", o.settings.string()},
+      {"mode", s.mode},
+      {"sequential", o.sequential},
+      {"seed", o.seed},
+      {"frames", s.frames},
+      {"tracked", s.tracked},
+      {"lost", s.lost},
+      {"relocalized", s.relocalized},
+      {"resets", s.resets},
+      {"initializations", s.initializations},
+      {"first_tracked_frame", s.firstTrackedFrame ? nlohmann::json(*s.firstTrackedFrame) : nlohmann::json(nullptr)},
+      {"keyframes", s.keyFrames},
+      {"map_points", s.mapPoints},
+      {"tracking_ms", toJson(s.trackingMs)},
+      {"extract_ms", toJson(s.extractMs)},
+      {"matches_per_frame", s.meanMatches},
+      {"inliers_per_frame", s.meanInliers},
+      {"wall_seconds", s.wallSeconds},
+      {"fps", s.fps},
+      {"local_mapping",
+       {{"keyframes_processed", ms.keyFramesProcessed},
+        {"points_triangulated", ms.pointsTriangulated},
+        {"points_culled", ms.pointsCulled},
+        {"points_fused", ms.pointsFused},
+        {"keyframes_culled", ms.keyFramesCulled},
+        {"bundle_adjustments", ms.bundleAdjustments},
+        {"total_ms", ms.totalMs},
+        {"bundle_ms", ms.bundleMs}}},
+      {"per_frame", perFrame}};
+  writeFileAtomic(s.statsFile, j.dump(1) + "\n");
+  return s;
+}
+
+std::string formatRunSummary(const RunSummary& s) {
+  std::ostringstream os;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "frames %zu  tracked %zu (%.1f%%)  lost %zu  relocalized %zu  resets %zu\n", s.frames,
+                s.tracked, s.frames ? 100.0 * s.tracked / s.frames : 0.0, s.lost, s.relocalized, s.resets);
+  os << "mode " << s.mode << "\n" << buf;
+  std::snprintf(buf, sizeof buf, "map: %zu keyframes, %zu points;  matches/frame %.0f, inliers/frame %.0f\n",
+                s.keyFrames, s.mapPoints, s.meanMatches, s.meanInliers);
+  os << buf;
+  std::snprintf(buf, sizeof buf,
+                "tracking time per frame: median %.1f ms, mean %.1f, p95 %.1f, max %.1f  (ORB extraction median "
+                "%.1f ms)\n",
+                s.trackingMs.median, s.trackingMs.mean, s.trackingMs.p95, s.trackingMs.max, s.extractMs.median);
+  os << buf;
+  std::snprintf(buf, sizeof buf, "wall %.1f s (%.1f frames/s)\n", s.wallSeconds, s.fps);
+  os << buf;
+  os << "wrote " << s.trajectoryFile.string() << ", " << s.keyFramesFile.string() << ", " << s.statsFile.string()
+     << "\n";
+  return os.str();
+}
+
+}  // namespace interpslam

@@ -1,0 +1,48 @@
+#pragma once
+// Runs the SLAM system over a dataset and writes its outputs: trajectory.txt (TUM format, T_wc of
+// every tracked real frame), keyframes.txt (TUM format), stats.json (per frame and totals). All
+// input is checked before any work; outputs are written atomically at the end, so a failed run
+// leaves nothing half-written.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "io/dataset.hpp"
+#include "io/settings.hpp"
+
+namespace interpslam {
+
+struct RunOptions {
+  std::filesystem::path dataset;
+  std::optional<DatasetFormat> format;
+  std::filesystem::path settings;
+  std::string mode;  // "mono", "rgbd" or "" (RGB-D when the dataset has depth)
+  bool sequential = false;
+  std::uint64_t seed = 0;
+  std::filesystem::path out;
+  bool quiet = false;
+  std::optional<std::size_t> maxFrames;
+};
+
+struct TimingStats {
+  double median = 0, mean = 0, p95 = 0, max = 0;
+};
+
+struct RunSummary {
+  std::string mode;
+  std::size_t frames = 0, tracked = 0, lost = 0, relocalized = 0, resets = 0, initializations = 0;
+  std::size_t keyFrames = 0, mapPoints = 0;
+  std::optional<std::size_t> firstTrackedFrame;
+  TimingStats trackingMs, extractMs;
+  double meanMatches = 0, meanInliers = 0;
+  double wallSeconds = 0, fps = 0;
+  std::filesystem::path trajectoryFile, keyFramesFile, statsFile;
+};
+
+RunSummary runSequence(const RunOptions& options);
+
+// A few lines for a terminal: frames tracked, lost, keyframes, tracking time, where the files are.
+std::string formatRunSummary(const RunSummary& s);
+
+}  // namespace interpslam

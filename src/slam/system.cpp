@@ -1,0 +1,66 @@
+#include "slam/system.hpp"
+
+#include <algorithm>
+#include <mutex>
+#include <shared_mutex>
+
+namespace interpslam {
+
+System::System(const Settings& settings, const SystemOptions& options)
+    : options_(options),
+      map_(std::make_unique<Map>()),
+      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential)) {
+  TrackingOptions to;
+  to.rgbd = options.rgbd;
+  to.seed = options.seed;
+  tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
+}
+
+System::~System() { mapper_->finish(); }
+
+FrameResult System::track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic) {
+  FrameResult r = tracking_->track(image, depth, timestamp, synthetic);
+  if (options_.sequential) mapper_->runUntilIdle();
+  return r;
+}
+
+void System::finish() { mapper_->runUntilIdle(); }
+
+Trajectory System::trajectory() const {
+  std::shared_lock lock(map_->mutex());
+  Trajectory out;
+  for (const auto& rp : tracking_->relativePoses()) {
+    if (rp.synthetic) continue;
+    KeyFrame* ref = rp.reference;
+    SE3 T_c_ref = rp.T_c_ref;
+    for (int guard = 0; ref && ref->culled && guard < 10000; ++guard) {
+      T_c_ref = T_c_ref * ref->T_cp;
+      ref = ref->parent;
+    }
+    if (!ref) continue;
+    SE3 T_cw = T_c_ref * ref->T_cw;
+    out.push_back({rp.timestamp, T_cw.inverse()});
+  }
+  return out;
+}
+
+Trajectory System::keyFrameTrajectory() const {
+  std::shared_lock lock(map_->mutex());
+  Trajectory out;
+  for (KeyFrame* kf : map_->keyFrames())
+    if (!kf->bad && !kf->synthetic) out.push_back({kf->timestamp, kf->T_cw.inverse()});
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.timestamp < b.timestamp; });
+  return out;
+}
+
+std::size_t System::numKeyFrames() const {
+  std::shared_lock lock(map_->mutex());
+  return map_->numKeyFrames();
+}
+
+std::size_t System::numMapPoints() const {
+  std::shared_lock lock(map_->mutex());
+  return map_->numMapPoints();
+}
+
+}  // namespace interpslam

@@ -1,0 +1,49 @@
+#pragma once
+// System: the SLAM pipeline for one sequence. Tracking runs on the caller's thread; local mapping
+// runs on its own thread, or inline after every frame with `sequential` (bit-for-bit repeatable).
+#include <memory>
+
+#include "io/settings.hpp"
+#include "io/trajectory.hpp"
+#include "map/map.hpp"
+#include "slam/local_mapping.hpp"
+#include "slam/tracking.hpp"
+
+namespace interpslam {
+
+struct SystemOptions {
+  bool rgbd = true;
+  bool sequential = false;
+  std::uint64_t seed = 0;
+};
+
+class System {
+ public:
+  System(const Settings& settings, const SystemOptions& options);
+  ~System();
+
+  // image: grey or BGR; depth: CV_32F metres (RGB-D) or empty. Synthetic frames are tracked like
+  // real ones but never appear in trajectory().
+  FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic = false);
+  // Lets local mapping finish its queue (call before reading the final trajectory).
+  void finish();
+
+  // T_wc of every tracked real frame, from its reference keyframe's final pose.
+  Trajectory trajectory() const;
+  // T_wc of every keyframe still in the map (real frames only), sorted by time.
+  Trajectory keyFrameTrajectory() const;
+
+  const Map& map() const { return *map_; }
+  const Tracking& tracking() const { return *tracking_; }
+  LocalMappingStats mappingStats() const { return mapper_->stats(); }
+  std::size_t numKeyFrames() const;
+  std::size_t numMapPoints() const;
+
+ private:
+  SystemOptions options_;
+  std::unique_ptr<Map> map_;
+  std::unique_ptr<LocalMapping> mapper_;
+  std::unique_ptr<Tracking> tracking_;
+};
+
+}  // namespace interpslam

@@ -1,0 +1,668 @@
+#include "slam/tracking.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <shared_mutex>
+
+#include "features/orb_matcher.hpp"
+#include "geometry/two_view.hpp"
+#include "optim/pose_optimizer.hpp"
+#include "slam/local_mapping.hpp"
+#include "slam/map_bundle.hpp"
+
+namespace interpslam {
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::NotInitialized: return "not-initialized";
+    case TrackingState::Ok: return "ok";
+    case TrackingState::Lost: return "lost";
+  }
+  return "?";
+}
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+OrbSettings doubled(OrbSettings s) {
+  s.nFeatures *= 2;
+  return s;
+}
+
+}  // namespace
+
+Tracking::Tracking(const Settings& settings, const TrackingOptions& options, Map& map, LocalMapping& mapper)
+    : settings_(settings),
+      options_(options),
+      map_(map),
+      mapper_(mapper),
+      extractor_(settings.orb),
+      initExtractor_(doubled(settings.orb)),
+      scale_(ScaleInfo::fromExtractor(extractor_)),
+      initScale_(ScaleInfo::fromExtractor(initExtractor_)) {
+  rig_.camera = settings.camera;
+  rig_.bf = settings.bf;
+  rig_.closeDepth = settings.closeDepthMetres();
+  rig_.rgbd = options.rgbd;
+  rig_.bounds = undistortedImageBounds(settings.camera);
+  maxFrames_ = std::max(1, static_cast<int>(std::lround(settings.fps)));
+}
+
+Tracking::~Tracking() = default;
+
+Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic,
+                          double& extractMs) {
+  auto t0 = std::chrono::steady_clock::now();
+  bool monoInit = !options_.rgbd && state_ == TrackingState::NotInitialized;
+  OrbExtractor& ex = monoInit ? initExtractor_ : extractor_;
+  OrbFeatures f = ex.extract(image, rig_.camera);
+  extractMs = msSince(t0);
+  return Frame(nextFrameId_++, timestamp, synthetic, std::move(f), options_.rgbd ? depth : cv::Mat(),
+               monoInit ? &initScale_ : &scale_, &rig_);
+}
+
+FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic) {
+  FrameResult r;
+  auto t0 = std::chrono::steady_clock::now();
+  current_ = makeFrame(image, depth, timestamp, synthetic, r.extractMs);
+  r.frameId = current_.id;
+  r.timestamp = timestamp;
+  r.synthetic = synthetic;
+  r.keypoints = current_.size();
+
+  if (state_ == TrackingState::NotInitialized) {
+    bool ok = options_.rgbd ? initializeRgbd(r) : initializeMonocular(r);
+    if (ok) {
+      state_ = TrackingState::Ok;
+      r.initialized = true;
+      r.tracked = true;
+      r.T_cw = current_.T_cw;
+      r.inliers = current_.countTrackedPoints();
+      relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+      last_ = current_;
+    } else if (!options_.rgbd) {
+      last_ = current_;
+    }
+    r.state = state_;
+    r.trackMs = msSince(t0);
+    return r;
+  }
+
+  bool ok = false;
+  {
+    std::shared_lock lock(map_.mutex());
+    if (state_ == TrackingState::Ok) {
+      checkReplacedInLastFrame();
+      if (velocity_ && current_.id > lastRelocFrameId_ + 1) {
+        r.motionModelUsed = true;
+        ok = trackWithMotionModel(r);
+        if (!ok) ok = trackReferenceKeyFrame(r);
+      } else {
+        ok = trackReferenceKeyFrame(r);
+      }
+    } else {
+      ok = relocalize(r);
+      r.relocalized = ok;
+    }
+    current_.referenceKF = referenceKF_;
+    if (ok) ok = trackLocalMap(r);
+  }
+
+  if (ok) {
+    state_ = TrackingState::Ok;
+    if (last_.T_cw) velocity_ = (*current_.T_cw) * last_.T_cw->inverse();
+    else velocity_.reset();
+    if (needNewKeyFrame()) {
+      std::unique_lock lock(map_.mutex());
+      createNewKeyFrame();
+      r.newKeyFrame = true;
+    }
+    // outliers may go into a new keyframe (its BA decides), but the next frame must not use them
+    for (int i = 0; i < current_.size(); ++i)
+      if (current_.outlier[i]) current_.points[i] = nullptr;
+    r.tracked = true;
+    r.T_cw = current_.T_cw;
+    lastKnownPose_ = current_.T_cw;
+    relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+  } else {
+    if (state_ == TrackingState::Ok) lostSince_ = current_.id;
+    state_ = TrackingState::Lost;
+    velocity_.reset();
+    current_.T_cw.reset();
+    bool youngMap = map_.numKeyFrames() <= 5;
+    bool rgbdGiveUp = options_.rgbd && current_.id >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
+    if (youngMap || rgbdGiveUp) {
+      reset();
+      r.reset = true;
+    }
+  }
+  last_ = current_;
+  r.state = state_;
+  r.trackMs = msSince(t0);
+  return r;
+}
+
+
+bool Tracking::initializeRgbd(FrameResult&) {
+  int withDepth = 0;
+  for (float d : current_.depth) withDepth += d > 0;
+  if (withDepth < options_.minRgbdInitPoints) return false;
+  std::unique_lock lock(map_.mutex());
+  current_.T_cw = lastKnownPose_.value_or(SE3());
+  KeyFrame* kf = map_.createKeyFrame(current_);
+  for (int i = 0; i < current_.size(); ++i) {
+    auto X = current_.unproject(i);
+    if (!X) continue;
+    MapPoint* mp = map_.createMapPoint(*X, kf);
+    mp->addObservation(kf, i);
+    kf->addPoint(mp, i);
+    mp->computeDistinctiveDescriptor();
+    mp->updateNormalAndDepth();
+    current_.points[i] = mp;
+  }
+  mapper_.insertKeyFrame(kf);
+  lastKeyFrame_ = referenceKF_ = current_.referenceKF = kf;
+  lastKeyFrameFrameId_ = current_.id;
+  localKeyFrames_ = {kf};
+  localPoints_ = map_.mapPoints();
+  return true;
+}
+
+bool Tracking::initializeMonocular(FrameResult& r) {
+  if (!initFrame_) {
+    if (current_.size() > options_.minInitKeypoints) {
+      initFrame_ = std::make_unique<Frame>(current_);
+      initPrevMatched_.clear();
+      for (const auto& k : current_.keysUn) initPrevMatched_.push_back(k.pt);
+    }
+    return false;
+  }
+  if (current_.size() <= options_.minInitKeypoints) {
+    initFrame_.reset();
+    return false;
+  }
+  std::vector<int> matches12;
+  std::vector<cv::Point2f> prev = initPrevMatched_;
+  int n = OrbMatcher::searchForInitialization(initFrame_->keysUn, initFrame_->descriptors, current_.grid,
+                                              current_.descriptors, prev, matches12, 100.f, 0.9f, true);
+  r.matches = n;
+  if (n < 100) {
+    initFrame_.reset();
+    return false;
+  }
+  initPrevMatched_ = prev;
+  std::vector<cv::Point2f> ref, cur;
+  for (const auto& k : initFrame_->keysUn) ref.push_back(k.pt);
+  for (const auto& k : current_.keysUn) cur.push_back(k.pt);
+  std::vector<TwoViewMatch> m;
+  std::vector<int> matchList;
+  for (int i = 0; i < static_cast<int>(matches12.size()); ++i)
+    if (matches12[i] >= 0) m.emplace_back(i, matches12[i]);
+  TwoViewParams params;
+  params.seed = options_.seed + static_cast<std::uint64_t>(initAttempts_++);
+  TwoViewResult tv = initializeTwoView(ref, cur, m, rig_.camera, params);
+  if (!tv.success) return false;
+  std::vector<int> curIndex(m.size());
+  for (std::size_t k = 0; k < m.size(); ++k) curIndex[k] = m[k].second;
+  std::vector<Eigen::Vector3d> pts = tv.points;
+  std::vector<bool> good = tv.triangulated;
+  // keep the reference indices next to the current ones
+  std::vector<int> refIndex(m.size());
+  for (std::size_t k = 0; k < m.size(); ++k) refIndex[k] = m[k].first;
+  initRefIndex_ = refIndex;
+  return createInitialMonocularMap(pts, curIndex, good, tv.T_cur_ref);
+}
+
+bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& curIndex,
+                                         const std::vector<bool>& good, const SE3& T_cur_ref) {
+  std::unique_lock lock(map_.mutex());
+  initFrame_->T_cw = SE3();
+  current_.T_cw = T_cur_ref;
+  KeyFrame* kfIni = map_.createKeyFrame(*initFrame_);
+  KeyFrame* kfCur = map_.createKeyFrame(current_);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (!good[k]) continue;
+    int i = initRefIndex_[k], j = curIndex[k];
+    MapPoint* mp = map_.createMapPoint(points[k], kfCur);
+    kfIni->addPoint(mp, i);
+    kfCur->addPoint(mp, j);
+    mp->addObservation(kfIni, i);
+    mp->addObservation(kfCur, j);
+    mp->computeDistinctiveDescriptor();
+    mp->updateNormalAndDepth();
+    current_.points[j] = mp;
+  }
+  kfIni->updateConnections();
+  kfCur->updateConnections();
+  bundleAdjustKeyFrames(map_, {kfIni, kfCur}, {}, 20, /*alreadyLocked=*/true, /*fixOrigin=*/true);
+
+  float medianDepth = kfIni->sceneMedianDepth();
+  if (medianDepth <= 0 || kfCur->trackedPoints(1) < 100) {
+    lock.unlock();
+    reset();
+    return false;
+  }
+  double inv = 1.0 / medianDepth;
+  kfCur->T_cw.t *= inv;
+  for (MapPoint* mp : kfIni->goodPoints()) {
+    mp->position *= inv;
+    mp->updateNormalAndDepth();
+  }
+  current_.T_cw = kfCur->T_cw;
+  for (int j = 0; j < current_.size(); ++j)
+    if (current_.points[j] && current_.points[j]->bad) current_.points[j] = nullptr;
+  mapper_.insertKeyFrame(kfIni);
+  mapper_.insertKeyFrame(kfCur);
+  lastKeyFrame_ = referenceKF_ = current_.referenceKF = kfCur;
+  lastKeyFrameFrameId_ = current_.id;
+  localKeyFrames_ = {kfCur, kfIni};
+  localPoints_ = map_.mapPoints();
+  initFrame_.reset();
+  return true;
+}
+
+void Tracking::checkReplacedInLastFrame() {
+  for (auto& mp : last_.points)
+    if (mp && mp->bad) mp = mp->resolve();
+}
+
+namespace {
+
+// Projection search of `points` (world positions + descriptors + predicted octave + angles) into frame.
+struct Candidates {
+  std::vector<MapPoint*> points;
+  ProjectionQuery query;
+};
+
+}  // namespace
+
+bool Tracking::trackWithMotionModel(FrameResult& r) {
+  current_.T_cw = (*velocity_) * (*last_.T_cw);
+  std::fill(current_.points.begin(), current_.points.end(), nullptr);
+  std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
+
+  // the last frame's points, projected with the predicted pose
+  Candidates c;
+  const PinholeCamera& cam = rig_.camera;
+  for (int i = 0; i < last_.size(); ++i) {
+    MapPoint* mp = last_.points[i];
+    if (!mp || mp->bad || last_.outlier[i]) continue;
+    Eigen::Vector3d Xc = (*current_.T_cw) * mp->position;
+    if (Xc.z() <= 0) continue;
+    Eigen::Vector2d uv = cam.project(Xc);
+    const cv::Rect2f& b = rig_.bounds;
+    if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
+    c.points.push_back(mp);
+    c.query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+    c.query.octaves.push_back(last_.keysUn[i].octave);
+    c.query.angles.push_back(last_.keysUn[i].angle);
+    c.query.descriptors.push_back(last_.descriptors.row(i));
+  }
+  if (c.points.empty()) return false;
+  ProjectionSearchOptions opt;
+  opt.radius = 15.0f;  // ORB-SLAM2: 15 for monocular and RGB-D, 7 for stereo
+  opt.levelsBelow = 1;
+  opt.levelsAbove = 1;
+  opt.maxDistance = OrbMatcher::TH_HIGH;
+  opt.nnRatio = 1.0f;
+  opt.checkOrientation = true;
+  std::vector<int> matches;
+  int n = OrbMatcher::searchByProjection(c.query, current_.grid, current_.descriptors, scale_.scale, opt, matches);
+  if (n < 20) {
+    opt.radius *= 2;
+    n = OrbMatcher::searchByProjection(c.query, current_.grid, current_.descriptors, scale_.scale, opt, matches);
+  }
+  if (n < 20) return false;
+  for (std::size_t k = 0; k < matches.size(); ++k)
+    if (matches[k] >= 0) current_.points[matches[k]] = c.points[k];
+  r.matches = n;
+  int inliers = optimizeCurrentPose();
+  for (int i = 0; i < current_.size(); ++i)
+    if (current_.outlier[i]) {
+      current_.points[i] = nullptr;
+      current_.outlier[i] = 0;
+    }
+  return inliers >= 10;
+}
+
+bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
+  // Until the bag-of-words vocabulary lands this matches the reference keyframe's map points by
+  // descriptor against the whole frame (ratio and orientation tests), which needs no pose prior.
+  KeyFrame* ref = referenceKF_;
+  if (!ref) return false;
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat descs;
+  std::vector<MapPoint*> mps;
+  for (int i = 0; i < ref->size(); ++i) {
+    MapPoint* mp = ref->points[i];
+    if (!mp || mp->bad) continue;
+    kps.push_back(ref->keysUn[i]);
+    descs.push_back(ref->descriptors.row(i));
+    mps.push_back(mp);
+  }
+  if (mps.size() < 15) return false;
+  BruteForceOptions bo;
+  bo.maxDistance = OrbMatcher::TH_LOW;
+  bo.nnRatio = 0.7f;
+  bo.checkOrientation = true;
+  auto matches = OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
+  r.matches = static_cast<int>(matches.size());
+  if (matches.size() < 15) return false;
+  std::fill(current_.points.begin(), current_.points.end(), nullptr);
+  std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
+  for (const auto& m : matches) current_.points[m.trainIdx] = mps[m.queryIdx];
+  current_.T_cw = last_.T_cw ? *last_.T_cw : ref->T_cw;
+  int inliers = optimizeCurrentPose();
+  for (int i = 0; i < current_.size(); ++i)
+    if (current_.outlier[i]) {
+      current_.points[i] = nullptr;
+      current_.outlier[i] = 0;
+    }
+  return inliers >= 10;
+}
+
+bool Tracking::relocalize(FrameResult& r) {
+  // Candidate keyframes: the most recent ones and the last reference keyframe's neighbours.
+  std::vector<KeyFrame*> all = map_.keyFrames();
+  std::vector<KeyFrame*> candidates;
+  std::set<KeyFrame*, ById> seen;
+  auto add = [&](KeyFrame* kf) {
+    if (kf && !kf->bad && seen.insert(kf).second) candidates.push_back(kf);
+  };
+  if (referenceKF_) {
+    add(referenceKF_);
+    for (KeyFrame* kf : referenceKF_->bestCovisibles(options_.relocalizationKeyFrames / 2)) add(kf);
+  }
+  for (auto it = all.rbegin(); it != all.rend() && static_cast<int>(candidates.size()) < options_.relocalizationKeyFrames; ++it)
+    add(*it);
+
+  const PinholeCamera& cam = rig_.camera;
+  for (KeyFrame* kf : candidates) {
+    std::vector<cv::KeyPoint> kps;
+    cv::Mat descs;
+    std::vector<MapPoint*> mps;
+    for (int i = 0; i < kf->size(); ++i) {
+      MapPoint* mp = kf->points[i];
+      if (!mp || mp->bad) continue;
+      kps.push_back(kf->keysUn[i]);
+      descs.push_back(kf->descriptors.row(i));
+      mps.push_back(mp);
+    }
+    if (mps.size() < 15) continue;
+    BruteForceOptions bo;
+    bo.maxDistance = OrbMatcher::TH_LOW;
+    bo.nnRatio = 0.75f;
+    bo.checkOrientation = true;
+    auto matches = OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
+    if (matches.size() < 15) continue;
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img;
+    for (const auto& m : matches) {
+      const Eigen::Vector3d& X = mps[m.queryIdx]->position;
+      obj.emplace_back(static_cast<float>(X.x()), static_cast<float>(X.y()), static_cast<float>(X.z()));
+      img.push_back(current_.keysUn[m.trainIdx].pt);
+    }
+    cv::Mat rvec, tvec, inl;
+    bool ok = false;
+    try {
+      ok = cv::solvePnPRansac(obj, img, cam.cvK(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl,
+                              cv::SOLVEPNP_EPNP);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok || inl.rows < 10) continue;
+    cv::Mat Rm;
+    cv::Rodrigues(rvec, Rm);
+    Eigen::Matrix3d R;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) R(a, b) = Rm.at<double>(a, b);
+    current_.T_cw = SE3(projectToSO3(R), Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+    std::fill(current_.points.begin(), current_.points.end(), nullptr);
+    std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
+    for (int k = 0; k < inl.rows; ++k) {
+      const auto& m = matches[inl.at<int>(k)];
+      current_.points[m.trainIdx] = mps[m.queryIdx];
+    }
+    int good = optimizeCurrentPose();
+    if (good < 10) continue;
+    for (int i = 0; i < current_.size(); ++i)
+      if (current_.outlier[i]) {
+        current_.points[i] = nullptr;
+        current_.outlier[i] = 0;
+      }
+    r.matches = good;
+    referenceKF_ = kf;
+    lastRelocFrameId_ = current_.id;
+    return true;
+  }
+  return false;
+}
+
+void Tracking::updateLocalMap() {
+  // keyframes that see the current frame's points, weighted by how many
+  std::map<KeyFrame*, int, ById> counter;
+  for (int i = 0; i < current_.size(); ++i) {
+    MapPoint* mp = current_.points[i];
+    if (!mp) continue;
+    if (mp->bad) {
+      current_.points[i] = nullptr;
+      continue;
+    }
+    for (const auto& [kf, idx] : mp->observations) counter[kf]++;
+  }
+  localKeyFrames_.clear();
+  KeyFrame* best = nullptr;
+  int bestCount = 0;
+  for (const auto& [kf, n] : counter) {
+    if (kf->bad) continue;
+    if (n > bestCount) {
+      bestCount = n;
+      best = kf;
+    }
+    localKeyFrames_.push_back(kf);
+    kf->trackReferenceForFrame = current_.id;
+  }
+  // neighbours, children, parent (up to 80 keyframes)
+  const std::size_t base = localKeyFrames_.size();
+  for (std::size_t k = 0; k < base && localKeyFrames_.size() < 80; ++k) {
+    KeyFrame* kf = localKeyFrames_[k];
+    for (KeyFrame* n : kf->bestCovisibles(10))
+      if (!n->bad && n->trackReferenceForFrame != current_.id) {
+        n->trackReferenceForFrame = current_.id;
+        localKeyFrames_.push_back(n);
+        break;
+      }
+    for (KeyFrame* c : kf->children)
+      if (!c->bad && c->trackReferenceForFrame != current_.id) {
+        c->trackReferenceForFrame = current_.id;
+        localKeyFrames_.push_back(c);
+        break;
+      }
+    KeyFrame* p = kf->parent;
+    if (p && !p->bad && p->trackReferenceForFrame != current_.id) {
+      p->trackReferenceForFrame = current_.id;
+      localKeyFrames_.push_back(p);
+    }
+  }
+  if (best) {
+    referenceKF_ = best;
+    current_.referenceKF = best;
+  }
+  localPoints_.clear();
+  for (KeyFrame* kf : localKeyFrames_)
+    for (MapPoint* mp : kf->points)
+      if (mp && !mp->bad && mp->trackReferenceForFrame != current_.id) {
+        mp->trackReferenceForFrame = current_.id;
+        localPoints_.push_back(mp);
+      }
+}
+
+int Tracking::searchLocalPoints() {
+  for (MapPoint* mp : current_.points)
+    if (mp && !mp->bad) {
+      mp->visible++;
+      mp->lastFrameSeen = current_.id;
+      mp->trackInView = false;
+    }
+  Candidates c;
+  for (MapPoint* mp : localPoints_) {
+    if (mp->lastFrameSeen == current_.id || mp->bad) continue;
+    if (current_.isInFrustum(mp, 0.5f)) {
+      mp->visible++;
+      c.points.push_back(mp);
+      c.query.positions.emplace_back(mp->trackProjX, mp->trackProjY);
+      c.query.octaves.push_back(mp->trackScaleLevel);
+      c.query.radiusFactors.push_back(mp->trackViewCos > 0.998f ? 2.5f : 4.0f);
+      c.query.descriptors.push_back(mp->descriptor);
+    }
+  }
+  if (c.points.empty()) return 0;
+  ProjectionSearchOptions opt;
+  opt.radius = options_.rgbd ? 3.0f : 1.0f;
+  if (current_.id < lastRelocFrameId_ + 2) opt.radius = 5.0f;
+  opt.levelsBelow = 1;
+  opt.levelsAbove = 0;
+  opt.maxDistance = OrbMatcher::TH_HIGH;
+  opt.nnRatio = 0.8f;
+  std::vector<uint8_t> available(current_.size(), 1);
+  for (int i = 0; i < current_.size(); ++i)
+    if (current_.points[i] && !current_.points[i]->observations.empty()) available[i] = 0;
+  std::vector<int> matches;
+  int n = OrbMatcher::searchByProjection(c.query, current_.grid, current_.descriptors, scale_.scale, opt, matches,
+                                         available);
+  for (std::size_t k = 0; k < matches.size(); ++k)
+    if (matches[k] >= 0) current_.points[matches[k]] = c.points[k];
+  return n;
+}
+
+int Tracking::optimizeCurrentPose() {
+  std::vector<PoseObservation> obs;
+  std::vector<int> index;
+  for (int i = 0; i < current_.size(); ++i) {
+    MapPoint* mp = current_.points[i];
+    if (!mp || mp->bad) continue;
+    const cv::KeyPoint& k = current_.keysUn[i];
+    obs.push_back({mp->position, {k.pt.x, k.pt.y}, current_.uRight[i], current_.scale->invSigma2[k.octave]});
+    index.push_back(i);
+  }
+  if (obs.size() < 3) return 0;
+  auto res = optimizePose(*current_.T_cw, obs, rig_.camera, rig_.bf);
+  current_.T_cw = res.T_cw;
+  for (std::size_t k = 0; k < index.size(); ++k) current_.outlier[index[k]] = res.inlier[k] ? 0 : 1;
+  return res.inliers;
+}
+
+bool Tracking::trackLocalMap(FrameResult& r) {
+  updateLocalMap();
+  int found = searchLocalPoints();
+  r.matches += found;
+  std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
+  optimizeCurrentPose();
+  matchesInliers_ = 0;
+  for (int i = 0; i < current_.size(); ++i) {
+    MapPoint* mp = current_.points[i];
+    if (!mp) continue;
+    if (!current_.outlier[i]) {
+      mp->found++;
+      if (!mp->observations.empty()) ++matchesInliers_;
+    }
+  }
+  r.inliers = matchesInliers_;
+  if (current_.id < lastRelocFrameId_ + static_cast<std::uint64_t>(maxFrames_) && matchesInliers_ < 50) return false;
+  return matchesInliers_ >= 30;
+}
+
+bool Tracking::needNewKeyFrame() const {
+  if (mapper_.stopped()) return false;
+  const int nKFs = static_cast<int>(map_.numKeyFrames());
+  if (current_.id < lastRelocFrameId_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
+  int minObs = nKFs <= 2 ? 2 : 3;
+  int refMatches = 0;
+  {
+    std::shared_lock lock(map_.mutex());
+    refMatches = referenceKF_ ? referenceKF_->trackedPoints(minObs) : 0;
+  }
+  const bool idle = mapper_.acceptsKeyFrames();
+  int trackedClose = 0, nonTrackedClose = 0;
+  if (options_.rgbd) {
+    for (int i = 0; i < current_.size(); ++i) {
+      float d = current_.depth[i];
+      if (d > 0 && d < rig_.closeDepth) {
+        if (current_.points[i] && !current_.outlier[i]) ++trackedClose;
+        else ++nonTrackedClose;
+      }
+    }
+  }
+  const bool needClose = options_.rgbd && trackedClose < 100 && nonTrackedClose > 70;
+  double thRefRatio = options_.rgbd ? 0.75 : 0.9;
+  if (nKFs < 2) thRefRatio = 0.4;
+  const bool c1a = current_.id >= lastKeyFrameFrameId_ + static_cast<std::uint64_t>(maxFrames_);
+  const bool c1b = current_.id >= lastKeyFrameFrameId_ + static_cast<std::uint64_t>(minFrames_) && idle;
+  const bool c1c = options_.rgbd && (matchesInliers_ < refMatches * 0.25 || needClose);
+  const bool c2 = (matchesInliers_ < refMatches * thRefRatio || needClose) && matchesInliers_ > 15;
+  if (!((c1a || c1b || c1c) && c2)) return false;
+  if (idle) return true;
+  mapper_.interruptBA();
+  return options_.rgbd && mapper_.queueSize() < 3;
+}
+
+void Tracking::createNewKeyFrame() {
+  KeyFrame* kf = map_.createKeyFrame(current_);
+  referenceKF_ = current_.referenceKF = kf;
+  if (options_.rgbd) {
+    std::vector<std::pair<float, int>> byDepth;
+    for (int i = 0; i < current_.size(); ++i)
+      if (current_.depth[i] > 0) byDepth.emplace_back(current_.depth[i], i);
+    std::sort(byDepth.begin(), byDepth.end());
+    int nPoints = 0;
+    for (const auto& [d, i] : byDepth) {
+      MapPoint* mp = current_.points[i];
+      bool create = !mp || mp->bad || mp->observations.empty();
+      if (create) {
+        if (mp) {
+          kf->points[i] = nullptr;
+          current_.points[i] = nullptr;
+        }
+        auto X = current_.unproject(i);
+        if (X) {
+          MapPoint* np = map_.createMapPoint(*X, kf);
+          np->addObservation(kf, i);
+          kf->addPoint(np, i);
+          np->computeDistinctiveDescriptor();
+          np->updateNormalAndDepth();
+          current_.points[i] = np;
+          current_.outlier[i] = 0;
+        }
+      }
+      ++nPoints;
+      if (d > rig_.closeDepth && nPoints > 100) break;
+    }
+  }
+  mapper_.insertKeyFrame(kf);
+  lastKeyFrame_ = kf;
+  lastKeyFrameFrameId_ = current_.id;
+}
+
+void Tracking::reset() {
+  mapper_.reset();
+  std::unique_lock lock(map_.mutex());
+  map_.clear();
+  ++resets_;
+  state_ = TrackingState::NotInitialized;
+  velocity_.reset();
+  referenceKF_ = lastKeyFrame_ = nullptr;
+  localKeyFrames_.clear();
+  localPoints_.clear();
+  initFrame_.reset();
+  std::fill(current_.points.begin(), current_.points.end(), nullptr);
+  std::fill(last_.points.begin(), last_.points.end(), nullptr);
+}
+
+}  // namespace interpslam

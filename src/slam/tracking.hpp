@@ -1,0 +1,135 @@
+#pragma once
+// Tracking (ORB-SLAM2's Tracking, per frame on the caller's thread): ORB extraction, map
+// initialization (RGB-D: from the first frame with enough depth; monocular: two-view H/F
+// initialization, retried until it succeeds), then per frame the constant-velocity motion model
+// with projection search, falling back to the reference keyframe (descriptor matching against its
+// map points), pose-only optimization, tracking of the local map, and the keyframe decision.
+// Tracking loss is a state: counted, reported, and recovered by relocalization against recent
+// keyframes (or a reset when the map is too young to keep).
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "features/orb_extractor.hpp"
+#include "io/settings.hpp"
+#include "map/frame.hpp"
+#include "map/map.hpp"
+
+namespace interpslam {
+
+class LocalMapping;
+
+enum class TrackingState { NotInitialized, Ok, Lost };
+const char* toString(TrackingState s);
+
+struct TrackingOptions {
+  bool rgbd = true;
+  std::uint64_t seed = 0;
+  int minInitKeypoints = 100;    // monocular: keypoints needed to try initialization
+  int minRgbdInitPoints = 300;   // RGB-D: keypoints with depth needed to initialize (ORB-SLAM2: 500 total)
+  int relocalizationKeyFrames = 12;  // most recent keyframes tried when lost
+};
+
+// What happened to one frame.
+struct FrameResult {
+  std::uint64_t frameId = 0;
+  double timestamp = 0.0;
+  bool synthetic = false;
+  TrackingState state = TrackingState::NotInitialized;
+  bool tracked = false;           // has a pose from this frame's tracking
+  std::optional<SE3> T_cw;
+  int keypoints = 0;
+  int matches = 0;                // map point matches before the final optimization
+  int inliers = 0;                // inliers after tracking the local map
+  bool motionModelUsed = false;
+  bool newKeyFrame = false;
+  bool relocalized = false;
+  bool initialized = false;       // the map was (re)initialized on this frame
+  bool reset = false;             // the map was reset on this frame
+  double extractMs = 0.0, trackMs = 0.0;
+};
+
+class Tracking {
+ public:
+  Tracking(const Settings& settings, const TrackingOptions& options, Map& map, LocalMapping& mapper);
+  ~Tracking();
+
+  // image: CV_8UC1 or BGR; depth: CV_32F metres (RGB-D) or empty.
+  FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic);
+
+  TrackingState state() const { return state_; }
+  const CameraRig& rig() const { return rig_; }
+  const ScaleInfo& scaleInfo() const { return scale_; }
+  // The last frame's pose (if tracked) and the motion model's velocity T_cur_last (if any).
+  std::optional<SE3> lastPose() const { return last_.T_cw; }
+  std::optional<SE3> velocity() const { return velocity_; }
+
+  // Poses of every frame that was tracked, relative to its reference keyframe (ORB-SLAM2 keeps
+  // them so that later map refinements reach the trajectory); T_cw = T_c_ref * ref->T_cw.
+  struct RelativePose {
+    std::uint64_t frameId;
+    double timestamp;
+    bool synthetic;
+    KeyFrame* reference;
+    SE3 T_c_ref;
+  };
+  const std::vector<RelativePose>& relativePoses() const { return relative_; }
+
+  std::uint64_t resets() const { return resets_; }
+
+ private:
+  Frame makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic, double& extractMs);
+  bool initializeRgbd(FrameResult& r);
+  bool initializeMonocular(FrameResult& r);
+  bool createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& matches,
+                                 const std::vector<bool>& good, const SE3& T_cur_ref);
+  void checkReplacedInLastFrame();
+  bool trackWithMotionModel(FrameResult& r);
+  bool trackReferenceKeyFrame(FrameResult& r);
+  bool relocalize(FrameResult& r);
+  bool trackLocalMap(FrameResult& r);
+  void updateLocalMap();
+  int searchLocalPoints();
+  int optimizeCurrentPose();  // returns inliers; drops outliers' associations
+  bool needNewKeyFrame() const;
+  void createNewKeyFrame();
+  void reset();
+
+  Settings settings_;
+  TrackingOptions options_;
+  Map& map_;
+  LocalMapping& mapper_;
+  OrbExtractor extractor_;
+  OrbExtractor initExtractor_;  // monocular initialization uses twice the features (ORB-SLAM2)
+  ScaleInfo scale_, initScale_;
+  CameraRig rig_;
+
+  TrackingState state_ = TrackingState::NotInitialized;
+  std::uint64_t nextFrameId_ = 0;
+  Frame current_, last_;
+  std::optional<SE3> velocity_;
+  KeyFrame* referenceKF_ = nullptr;
+  KeyFrame* lastKeyFrame_ = nullptr;
+  std::uint64_t lastKeyFrameFrameId_ = 0;
+  std::uint64_t lastRelocFrameId_ = 0;
+  int matchesInliers_ = 0;
+  std::vector<KeyFrame*> localKeyFrames_;
+  std::vector<MapPoint*> localPoints_;
+  std::vector<RelativePose> relative_;
+  std::uint64_t resets_ = 0;
+  std::uint64_t lostSince_ = 0;
+  std::optional<SE3> lastKnownPose_;  // RGB-D re-initialization starts the new map here
+  int maxFrames_ = 30, minFrames_ = 0;
+
+  // monocular initialization state
+  std::unique_ptr<Frame> initFrame_;
+  std::vector<cv::Point2f> initPrevMatched_;
+  int initAttempts_ = 0;
+  std::vector<int> initRefIndex_;
+};
+
+}  // namespace interpslam
