@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geometry/pinhole_camera.hpp"
+#include "geometry/pnp.hpp"
 #include "geometry/se3.hpp"
 #include "geometry/triangulation.hpp"
 #include "geometry/two_view.hpp"
@@ -455,4 +456,86 @@ TEST(TwoViewInit, SucceedsOverManySeeds) {
     EXPECT_LT(rotationAngle(r.T_cur_ref.R * s.T_cur_ref.R.transpose()) / kDeg, 0.5) << seed;
     EXPECT_LT(angleBetweenDeg(r.T_cur_ref.t, s.T_cur_ref.t), 2.0) << seed;
   }
+}
+
+// --- PnP (relocalization) ---------------------------------------------------------------------
+
+namespace {
+
+struct PnPScene {
+  std::vector<Eigen::Vector3d> points_w;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<bool> isOutlier;
+  SE3 T_cw;
+};
+
+PnPScene makePnPScene(int numInliers, int numOutliers, double noise, std::uint64_t seed) {
+  const PinholeCamera cam = testCamera();
+  TestRng rng(seed);
+  PnPScene s;
+  s.T_cw = SE3(expSO3(Eigen::Vector3d(0.2, -0.5, 0.1)), Eigen::Vector3d(0.3, -0.2, 1.5));
+  const SE3 T_wc = s.T_cw.inverse();
+  for (int i = 0; i < numInliers + numOutliers; ++i) {
+    const Eigen::Vector2d uv(rng.uniform(10, 630), rng.uniform(10, 470));
+    const Eigen::Vector3d X = T_wc * cam.unproject(uv, rng.uniform(2.0, 8.0));
+    const bool outlier = i >= numInliers;
+    Eigen::Vector2d obs = uv + Eigen::Vector2d(rng.gaussian(noise), rng.gaussian(noise));
+    if (outlier) obs = Eigen::Vector2d(rng.uniform(0, 640), rng.uniform(0, 480));
+    if (outlier && (obs - uv).norm() < 20) obs = uv + Eigen::Vector2d(40, -30);
+    s.points_w.push_back(X);
+    s.pixels.push_back(obs);
+    s.isOutlier.push_back(outlier);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(PnP, RecoversPoseWithOutliersAndFlagsThem) {
+  const PnPScene s = makePnPScene(150, 50, 0.7, 51);
+  const PnPResult r = estimatePosePnP(s.points_w, s.pixels, testCamera());
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_LT(rotationAngle(r.T_cw.R * s.T_cw.R.transpose()) / kDeg, 0.3);
+  EXPECT_LT((r.T_cw.inverse().t - s.T_cw.inverse().t).norm(), 0.02);
+  int falseInliers = 0, missed = 0;
+  for (size_t i = 0; i < s.isOutlier.size(); ++i) {
+    if (s.isOutlier[i] && r.inliers[i]) ++falseInliers;
+    if (!s.isOutlier[i] && !r.inliers[i]) ++missed;
+  }
+  EXPECT_EQ(falseInliers, 0);
+  EXPECT_LT(missed, 15);
+  EXPECT_EQ(r.numInliers, static_cast<int>(std::count(r.inliers.begin(), r.inliers.end(), true)));
+  EXPECT_LT(r.rmsErrorPx, 1.5);
+}
+
+TEST(PnP, SameSeedSameResultAndOtherSeedsAgree) {
+  const PnPScene s = makePnPScene(100, 40, 0.7, 52);
+  PnPParams p;
+  p.seed = 5;
+  const PnPResult a = estimatePosePnP(s.points_w, s.pixels, testCamera(), p);
+  const PnPResult b = estimatePosePnP(s.points_w, s.pixels, testCamera(), p);
+  ASSERT_TRUE(a.success) << a.message;
+  EXPECT_EQ(a.T_cw.R, b.T_cw.R);
+  EXPECT_EQ(a.T_cw.t, b.T_cw.t);
+  EXPECT_EQ(a.inliers, b.inliers);
+  for (std::uint64_t seed : {0, 1, 2, 3}) {
+    p.seed = seed;
+    const PnPResult c = estimatePosePnP(s.points_w, s.pixels, testCamera(), p);
+    ASSERT_TRUE(c.success) << c.message;
+    EXPECT_LT(rotationAngle(c.T_cw.R * a.T_cw.R.transpose()) / kDeg, 0.1);
+  }
+}
+
+TEST(PnP, FailsOnTooFewOrGarbageCorrespondences) {
+  const PnPScene few = makePnPScene(5, 0, 0.5, 53);
+  const PnPResult r1 = estimatePosePnP(few.points_w, few.pixels, testCamera());
+  EXPECT_FALSE(r1.success);
+  EXPECT_NE(r1.message.find("too few"), std::string::npos) << r1.message;
+
+  const PnPScene garbage = makePnPScene(0, 100, 0.5, 54);
+  const PnPResult r2 = estimatePosePnP(garbage.points_w, garbage.pixels, testCamera());
+  EXPECT_FALSE(r2.success) << r2.message;
+
+  std::vector<Eigen::Vector2d> shorter(few.pixels.begin(), few.pixels.end() - 1);
+  EXPECT_THROW(estimatePosePnP(few.points_w, shorter, testCamera()), Error);
 }
