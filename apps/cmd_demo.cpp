@@ -1,10 +1,98 @@
+// interpslam demo: renders the embedded synthetic rotating sequence (the `spin` scenario: a
+// handheld RGB-D camera in a textured room with bursts of fast yaw, sudden and ramped onsets,
+// motion blur and noise), runs SLAM on it and prints the evaluation against the exact ground
+// truth. Everything it needs is generated here: no download, no dataset.
+#include <cstdio>
+
 #include "commands.hpp"
+#include "eval/ate.hpp"
+#include "eval/report.hpp"
+#include "io/trajectory.hpp"
+#include "slam/sequence_runner.hpp"
+#include "synth/sequence_writer.hpp"
+#include "util/progress.hpp"
 
 namespace interpslam::cli {
 
+namespace {
+
+struct DemoOptions {
+  std::filesystem::path out = "build/demo";
+  int frames = 240;
+  std::uint64_t seed = 1;
+  double rate = 0.12;
+  bool quiet = false;
+};
+
+int runDemo(const DemoOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
+  fs::path seq = o.out / "spin";
+  ScenarioOptions so;
+  so.frames = o.frames;
+  so.seed = o.seed;
+  so.rate = o.rate;
+  so.noiseSigma = 2.0;
+  so.blurSamples = 5;
+  Scenario scenario(ScenarioKind::Spin, so);
+  std::printf("interpslam demo: rendering the synthetic rotating sequence 'spin' (%d frames, 640x480, "
+              "bursts of %.2f rad/frame yaw, motion blur, noise) into %s\n",
+              o.frames, o.rate, seq.string().c_str());
+  std::fflush(stdout);
+  SequenceSummary sum;
+  {
+    Progress progress("render", static_cast<std::size_t>(o.frames), o.quiet);
+    sum = writeSequence(scenario, seq, SequenceLayout::Tum, [&](int done, int) { progress.update(done); });
+  }
+  std::printf("  rendered at %.1f frames/s; path %.2f m, max rotation %.3f rad/frame\n\n", sum.renderFps,
+              sum.pathLength, sum.maxRotationPerFrame);
+
+  Trajectory gt = readTumTrajectory(seq / "groundtruth.txt");
+  struct Row {
+    std::string name;
+    RunSummary run;
+    AteResult ate;
+  };
+  std::vector<Row> rows;
+  const std::vector<std::string> policies = {"off"};
+  for (const std::string& policy : policies) {
+    RunOptions ro;
+    ro.dataset = seq;
+    ro.settings = seq / "settings.yaml";
+    ro.out = o.out / ("run-" + policy);
+    ro.sequential = true;
+    ro.seed = o.seed;
+    ro.quiet = o.quiet;
+    std::printf("running SLAM (RGB-D, interpolation %s) ...\n", policy.c_str());
+    std::fflush(stdout);
+    RunSummary rs = runSequence(ro);
+    Trajectory est = readTumTrajectory(rs.trajectoryFile);
+    AteResult ate = computeAte(gt, est, AlignMode::Se3);
+    writeSvgPlot(ro.out / "trajectory.svg", gt, ate, "spin, interpolation " + policy);
+    rows.push_back({policy, rs, ate});
+  }
+  std::printf("\n%-14s %10s %8s %8s %12s %12s %14s\n", "interpolation", "tracked", "lost", "resets", "ATE rmse",
+              "ATE max", "track ms (med)");
+  for (const auto& r : rows)
+    std::printf("%-14s %6zu/%-3zu %8zu %8zu %10.4f m %10.4f m %14.1f\n", r.name.c_str(), r.run.tracked, r.run.frames,
+                r.run.lost, r.run.resets, r.ate.stats.rmse, r.ate.stats.max, r.run.trackingMs.median);
+  std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
+              "  interpslam eval %s %s/run-off/trajectory.txt\n",
+              o.out.string().c_str(), (seq / "groundtruth.txt").string().c_str(), o.out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
 void addDemoCommand(CLI::App& root, Commands& cmds) {
-  auto* app = root.add_subcommand("demo", "(being written)");
-  cmds.push_back({app, [] { return 1; }});
+  auto* app = root.add_subcommand("demo", "Render the embedded synthetic rotating sequence, run SLAM on it, evaluate");
+  auto o = std::make_shared<DemoOptions>();
+  app->add_option("--out", o->out, "Output folder (default build/demo)");
+  app->add_option("--frames", o->frames, "Frames to render (default 240)");
+  app->add_option("--seed", o->seed, "Scene and noise seed (default 1)");
+  app->add_option("--rate", o->rate, "Peak yaw rate of the fast bursts, rad/frame (default 0.12)");
+  app->add_flag("--quiet", o->quiet, "No progress lines");
+  cmds.push_back({app, [o] { return runDemo(*o); }});
 }
 
 }  // namespace interpslam::cli

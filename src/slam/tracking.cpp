@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <mutex>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <shared_mutex>
 
 #include "features/orb_matcher.hpp"
+#include "geometry/pnp.hpp"
 #include "geometry/two_view.hpp"
 #include "optim/pose_optimizer.hpp"
 #include "slam/local_mapping.hpp"
@@ -402,34 +402,22 @@ bool Tracking::relocalize(FrameResult& r) {
     bo.checkOrientation = true;
     auto matches = OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
     if (matches.size() < 15) continue;
-    std::vector<cv::Point3f> obj;
-    std::vector<cv::Point2f> img;
+    std::vector<Eigen::Vector3d> obj;
+    std::vector<Eigen::Vector2d> img;
     for (const auto& m : matches) {
-      const Eigen::Vector3d& X = mps[m.queryIdx]->position;
-      obj.emplace_back(static_cast<float>(X.x()), static_cast<float>(X.y()), static_cast<float>(X.z()));
-      img.push_back(current_.keysUn[m.trainIdx].pt);
+      obj.push_back(mps[m.queryIdx]->position);
+      const cv::Point2f& p = current_.keysUn[m.trainIdx].pt;
+      img.emplace_back(p.x, p.y);
     }
-    cv::Mat rvec, tvec, inl;
-    bool ok = false;
-    try {
-      ok = cv::solvePnPRansac(obj, img, cam.cvK(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl,
-                              cv::SOLVEPNP_EPNP);
-    } catch (const cv::Exception&) {
-      ok = false;
-    }
-    if (!ok || inl.rows < 10) continue;
-    cv::Mat Rm;
-    cv::Rodrigues(rvec, Rm);
-    Eigen::Matrix3d R;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) R(a, b) = Rm.at<double>(a, b);
-    current_.T_cw = SE3(projectToSO3(R), Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+    PnPParams pp;
+    pp.seed = options_.seed;
+    PnPResult pnp = estimatePosePnP(obj, img, cam, pp);
+    if (!pnp.success) continue;
+    current_.T_cw = pnp.T_cw;
     std::fill(current_.points.begin(), current_.points.end(), nullptr);
     std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
-    for (int k = 0; k < inl.rows; ++k) {
-      const auto& m = matches[inl.at<int>(k)];
-      current_.points[m.trainIdx] = mps[m.queryIdx];
-    }
+    for (std::size_t k = 0; k < matches.size(); ++k)
+      if (pnp.inliers[k]) current_.points[matches[k].trainIdx] = mps[matches[k].queryIdx];
     int good = optimizeCurrentPose();
     if (good < 10) continue;
     for (int i = 0; i < current_.size(); ++i)
