@@ -1,0 +1,71 @@
+// The separable local convolution at 640x480, 3 channels, two inputs: the threaded, vectorized
+// kernel (full- and half-resolution kernel maps) against the naive reference loop. Counters:
+// GMAC/s with (K^2 + K) multiply-adds per pixel, channel and input.
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "interpolation/separable_conv.hpp"
+
+namespace {
+
+struct Problem {
+  int K, H, W, mh, mw;
+  std::vector<float> p0, p1, maps[4], out;
+  interpslam::SeparableConvInput in;
+
+  Problem(int k, int h, int w, bool half) : K(k), H(h), W(w), mh(half ? h / 2 : h), mw(half ? w / 2 : w) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    const std::size_t padded = std::size_t(3) * (H + K - 1) * (W + K - 1);
+    p0.resize(padded), p1.resize(padded);
+    for (auto& v : p0) v = u(rng);
+    for (auto& v : p1) v = u(rng);
+    for (auto& m : maps) {
+      m.resize(std::size_t(K) * mh * mw);
+      for (auto& v : m) v = u(rng) / float(K);
+    }
+    out.resize(std::size_t(3) * H * W);
+    in.K = K, in.channels = 3, in.height = H, in.width = W;
+    in.padded0 = p0.data(), in.padded1 = p1.data();
+    interpslam::KernelMap* km[4] = {&in.kv0, &in.kh0, &in.kv1, &in.kh1};
+    for (int i = 0; i < 4; ++i) *km[i] = {maps[i].data(), mh, mw};
+  }
+  double macs() const { return 2.0 * 3.0 * H * W * (double(K) * K + K); }
+};
+
+void BM_SeparableConv(benchmark::State& state) {
+  Problem p(int(state.range(0)), 480, 640, state.range(1) != 0);
+  interpslam::SeparableConv conv;
+  for (auto _ : state) {
+    conv.apply(p.in, p.out.data());
+    benchmark::DoNotOptimize(p.out.data());
+  }
+  state.counters["GMAC/s"] = benchmark::Counter(p.macs() * 1e-9 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SeparableConv)->ArgsProduct({{17, 25}, {0, 1}})->ArgNames({"K", "half"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SeparableConvDepth(benchmark::State& state) {
+  Problem p(17, 480, 640, true);
+  p.in.channels = 1;
+  interpslam::SeparableConv conv;
+  for (auto _ : state) {
+    conv.applyDepth(p.in, p.out.data());
+    benchmark::DoNotOptimize(p.out.data());
+  }
+}
+BENCHMARK(BM_SeparableConvDepth)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SeparableConvNaive(benchmark::State& state) {
+  // The naive loop on a 160x120 crop (the full frame takes many seconds); GMAC/s is comparable.
+  Problem p(int(state.range(0)), 120, 160, true);
+  for (auto _ : state) {
+    interpslam::separableConvReference(p.in, p.out.data());
+    benchmark::DoNotOptimize(p.out.data());
+  }
+  state.counters["GMAC/s"] = benchmark::Counter(p.macs() * 1e-9 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SeparableConvNaive)->Arg(17)->Arg(25)->ArgName("K")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
