@@ -24,6 +24,15 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Ceres 2 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since 2009): the Hamming distance of ORB
+# descriptors is a popcount, which baseline x86-64 turns into a slow library call.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=x86-64-v2 HAVE_MARCH_X86_64_V2)
+  if(HAVE_MARCH_X86_64_V2)
+    add_compile_options(-march=x86-64-v2)
+  endif()
+endif()
 
 # One static library per concern (see DESIGN.md); lower folders never include upper ones.
 # Sources are globbed per folder so a new file needs no CMake edit (re-run cmake after adding one).

@@ -388,8 +388,14 @@ void OrbExtractor::processLevel(int level) {
     steeredBrief(w.blurred, static_cast<int>(kp.pt.x), static_cast<int>(kp.pt.y), kp.angle,
                  w.descriptors.data() + 32 * i);
   }
-  if (level > 0)
-    for (auto& kp : w.keypoints) kp.pt *= scale;
+  if (level > 0) {
+    // cv::resize maps level pixel centres to level-0 coordinates as (x + 0.5) * ratio - 0.5 (ratio
+    // per axis from the actual level size); plain x * scale (ORB-SLAM2) biases coarse levels by up
+    // to half a level-0 pixel per level, which shows as pose jitter.
+    const float rx = static_cast<float>(pyramid_[0].cols) / pyramid_[level].cols;
+    const float ry = static_cast<float>(pyramid_[0].rows) / pyramid_[level].rows;
+    for (auto& kp : w.keypoints) kp.pt = {(kp.pt.x + 0.5f) * rx - 0.5f, (kp.pt.y + 0.5f) * ry - 0.5f};
+  }
 }
 
 void OrbExtractor::extract(const cv::Mat& image, std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) {

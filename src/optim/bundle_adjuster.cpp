@@ -1,5 +1,6 @@
 #include "optim/bundle_adjuster.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -80,9 +81,11 @@ BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf,
       return;
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-                                ? ceres::SPARSE_SCHUR
-                                : ceres::DENSE_SCHUR;
+    // a local BA has tens of cameras: the dense Schur complement is small and fastest there
+    const bool fewCameras = std::count(poseUsed.begin(), poseUsed.end(), 1) <= opt.denseSchurMaxPoses;
+    so.linear_solver_type =
+        fewCameras || !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::DENSE_SCHUR
+                                                                                            : ceres::SPARSE_SCHUR;
     so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = iterations;
     so.num_threads = opt.threads;

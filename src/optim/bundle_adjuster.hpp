@@ -36,6 +36,7 @@ struct BundleOptions {
   double chi2Mono = 5.991;
   double chi2Stereo = 7.815;
   int threads = 1;
+  int denseSchurMaxPoses = 60;  // DENSE_SCHUR up to this many cameras, SPARSE_SCHUR above
 };
 
 struct BundleResult {

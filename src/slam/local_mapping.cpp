@@ -252,10 +252,21 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
     Eigen::Vector3d C1in2 = T2 * Ow1;
     const double ex = cam.fx * C1in2.x() / C1in2.z() + cam.cx, ey = cam.fy * C1in2.y() / C1in2.z() + cam.cy;
 
-    // unmatched keypoints of both keyframes, brute force with the epipolar constraint
-    std::vector<int> free2;
-    for (int j = 0; j < kf2->size(); ++j)
-      if (!kf2->points[j]) free2.push_back(j);
+    // unmatched keypoints of both keyframes: for each keypoint of kf, the unmatched keypoints of
+    // kf2 near its epipolar line (cheap test first), then the closest descriptor
+    struct Free2 {
+      float x, y, th2;  // position, squared epipolar distance threshold (3.84 sigma^2)
+      int index;
+      bool nearEpipole;
+    };
+    std::vector<Free2> free2;
+    for (int j = 0; j < kf2->size(); ++j) {
+      if (kf2->points[j]) continue;
+      const cv::KeyPoint& k2 = kf2->keysUn[j];
+      const double dx = ex - k2.pt.x, dy = ey - k2.pt.y;
+      const bool nearEpipole = kf2->uRight[j] < 0 && dx * dx + dy * dy < 100.0 * sc.scale[k2.octave];
+      free2.push_back({k2.pt.x, k2.pt.y, static_cast<float>(3.84 * sc.sigma2[k2.octave]), j, nearEpipole});
+    }
     std::vector<int> match12(kf->size(), -1);
     std::vector<int> best1For2(kf2->size(), -1), bestDistFor2(kf2->size(), 256);
     RotationHistogram hist;
@@ -267,21 +278,18 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       const Eigen::Vector3d l = Eigen::Vector3d(k1.pt.x, k1.pt.y, 1.0).transpose() * F12;  // line in image 2
       const double lnorm2 = l.x() * l.x() + l.y() * l.y();
       if (lnorm2 == 0) continue;
-      int bestDist = OrbMatcher::TH_LOW, bestIdx = -1;
-      for (int j : free2) {
-        const uint8_t* d2 = kf2->descriptors.ptr<uint8_t>(j);
-        int dist = descriptorDistance(d1, d2);
-        if (dist > bestDist) continue;
-        const cv::KeyPoint& k2 = kf2->keysUn[j];
-        const bool stereo2 = kf2->uRight[j] >= 0;
-        if (!stereo1 && !stereo2) {
-          double dx = ex - k2.pt.x, dy = ey - k2.pt.y;
-          if (dx * dx + dy * dy < 100.0 * sc.scale[k2.octave]) continue;
+      const float la = static_cast<float>(l.x()), lb = static_cast<float>(l.y()), lc = static_cast<float>(l.z());
+      const float invNorm2 = static_cast<float>(1.0 / lnorm2);
+      int bestDist = OrbMatcher::TH_LOW + 1, bestIdx = -1;
+      for (const Free2& f : free2) {
+        const float num = la * f.x + lb * f.y + lc;
+        if (num * num * invNorm2 >= f.th2) continue;
+        if (!stereo1 && f.nearEpipole) continue;
+        const int dist = descriptorDistance(d1, kf2->descriptors.ptr<uint8_t>(f.index));
+        if (dist < bestDist) {
+          bestDist = dist;
+          bestIdx = f.index;
         }
-        double num = l.x() * k2.pt.x + l.y() * k2.pt.y + l.z();
-        if (num * num / lnorm2 >= 3.84 * sc.sigma2[k2.octave]) continue;
-        bestDist = dist;
-        bestIdx = j;
       }
       if (bestIdx >= 0 && bestDist < bestDistFor2[bestIdx]) {
         if (best1For2[bestIdx] >= 0) match12[best1For2[bestIdx]] = -1;
