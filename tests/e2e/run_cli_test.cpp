@@ -1,0 +1,120 @@
+// interpslam run on small sequences written by `interpslam synth`, and its handling of bad input:
+// one error line, exit code 2, no output files.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/trajectory.hpp"
+#include "test_support.hpp"
+
+using namespace interpslam;
+using namespace interpslam::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+class RunCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("runcli");
+    auto r = runCli("synth slow-pan --out '" + (dir_->path() / "seq").string() + "' --frames 40 --size 320x240 --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path seq() { return dir_->path() / "seq"; }
+  static TempDir* dir_;
+};
+TempDir* RunCli::dir_ = nullptr;
+
+}  // namespace
+
+TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + out.path().string() + "' --sequential --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("tracking time per frame"), std::string::npos) << r.output;
+  Trajectory t = readTumTrajectory(out / "trajectory.txt");
+  EXPECT_EQ(t.size(), 40u);
+  EXPECT_GE(readTumTrajectory(out / "keyframes.txt").size(), 1u);
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  for (const char* k : {"frames", "tracked", "lost", "relocalized", "keyframes", "map_points", "tracking_ms",
+                        "matches_per_frame", "per_frame"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["frames"], 40);
+  EXPECT_EQ(j["tracked"], 40);
+  EXPECT_EQ(j["mode"], "rgbd");
+  for (const char* k : {"median", "mean", "p95", "max"}) EXPECT_TRUE(j["tracking_ms"].contains(k)) << k;
+  EXPECT_EQ(j["per_frame"].size(), 40u);
+  // the evaluation reads what run wrote
+  auto e = runCli("eval '" + (seq() / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.05);
+}
+
+TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
+  const std::string settings = (seq() / "settings.yaml").string();
+  TempDir t;
+  writeText(t / "bad.yaml", "%YAML:1.0\nCamera.fx: 262.5\nCamera.fy: 262.5\nCamera.cx: 159.5\nCamera.cy: 119.5\n"
+                            "Camera.bf: 20.0\nORBextractor.nLevels: many\n");
+  writeText(t / "wrongsize.yaml", "%YAML:1.0\nCamera.fx: 525.0\nCamera.fy: 525.0\nCamera.cx: 319.5\nCamera.cy: 239.5\n"
+                                  "Camera.width: 640\nCamera.height: 480\nCamera.bf: 40.0\n");
+  writeText(t / "nobf.yaml", "%YAML:1.0\nCamera.fx: 262.5\nCamera.fy: 262.5\nCamera.cx: 159.5\nCamera.cy: 119.5\n");
+  fs::path out = t / "out";
+  const std::string o = " --out '" + out.string() + "' --quiet";
+  struct Case {
+    std::string args, expect;
+  };
+  std::vector<Case> cases = {
+      {"run --dataset /nonexistent --settings '" + settings + "'" + o, "not found"},
+      {"run --dataset '" + seq().string() + "' --settings '" + (t / "none.yaml").string() + "'" + o, "not found"},
+      {"run --dataset '" + seq().string() + "' --settings '" + (t / "bad.yaml").string() + "'" + o,
+       "ORBextractor.nLevels"},
+      {"run --dataset '" + seq().string() + "' --settings '" + (t / "wrongsize.yaml").string() + "'" + o,
+       "but"},
+      {"run --dataset '" + seq().string() + "' --settings '" + (t / "nobf.yaml").string() + "' --mode rgbd" + o,
+       "Camera.bf"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --mode stereo" + o, "--mode"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --format zip" + o, "zip"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --bogus" + o, "bogus"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "'", "--out"},
+      {"run --settings '" + settings + "'" + o, "--dataset"},
+  };
+  for (const auto& c : cases) {
+    auto r = runCli(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+    EXPECT_EQ(lines(r.output), 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out / "trajectory.txt")) << c.args;
+  }
+}
+
+TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
+  TempDir t;
+  fs::copy(seq(), t / "seq", fs::copy_options::recursive);
+  // corrupt the 20th image listed in rgb.txt
+  std::string rgb = readText(t / "seq" / "rgb.txt");
+  std::istringstream is(rgb);
+  std::string line, victim;
+  int n = 0;
+  while (std::getline(is, line))
+    if (!line.empty() && line[0] != '#' && ++n == 20) victim = line.substr(line.find(' ') + 1);
+  ASSERT_FALSE(victim.empty());
+  writeText(t / "seq" / victim, "garbage");
+  auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                  "' --out '" + (t / "out").string() + "' --quiet --sequential");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
+  EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
+}
