@@ -21,5 +21,6 @@ void addEvalCommand(CLI::App& root, Commands& cmds);
 void addSynthCommand(CLI::App& root, Commands& cmds);
 void addDemoCommand(CLI::App& root, Commands& cmds);
 void addRunCommand(CLI::App& root, Commands& cmds);
+void addInterpCommand(CLI::App& root, Commands& cmds);
 
 }  // namespace interpslam::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cli::addRunCommand(root, cmds);
   cli::addEvalCommand(root, cmds);
   cli::addDemoCommand(root, cmds);
+  cli::addInterpCommand(root, cmds);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,100 @@
+// Frame interpolation timings: ms per synthesized 640x480 frame (colour, and colour + depth), on a
+// pair from the synthetic spin room at a fast part (0.10 rad/frame, ~50 px) and a slow one.
+// The flow interpolator's step times (FlowTimings) are reported as counters.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "interpolation/blend_interpolator.hpp"
+#include "interpolation/flow_interpolator.hpp"
+#include "synth/scenario.hpp"
+
+using namespace interpslam;
+
+namespace {
+
+struct Pair {
+  RenderedImage a, b;
+  PinholeCamera camera;
+  Eigen::Matrix3d R_10;
+};
+
+const Pair& pair(int frame) {
+  static const std::unique_ptr<Scenario> scenario = [] {
+    ScenarioOptions o;
+    o.frames = 60;
+    o.seed = 3;
+    return std::make_unique<Scenario>(ScenarioKind::Spin, o);  // 640x480
+  }();
+  static Pair fast, slow;
+  Pair& p = frame >= 40 ? fast : slow;
+  if (p.a.colour.empty()) {
+    p.a = scenario->renderAt(frame);
+    p.b = scenario->renderAt(frame + 1);
+    p.camera = scenario->camera();
+    p.R_10 = scenario->poseAt(frame + 1).R.transpose() * scenario->poseAt(frame).R;
+  }
+  return p;
+}
+
+// args: frame (50 fast, 20 slow), depth (0/1), hint (0/1), DIS preset (flow only)
+InterpolationInput inputFor(const benchmark::State& state) {
+  const Pair& p = pair(static_cast<int>(state.range(0)));
+  InterpolationInput in;
+  in.image0 = p.a.colour;
+  in.image1 = p.b.colour;
+  if (state.range(1)) {
+    in.depth0 = p.a.depth;
+    in.depth1 = p.b.depth;
+  }
+  if (state.range(2)) {
+    in.camera = &p.camera;
+    in.R_10 = p.R_10;
+  }
+  return in;
+}
+
+void BM_Blend(benchmark::State& state) {
+  const InterpolationInput in = inputFor(state);
+  BlendInterpolator blend;
+  for (auto _ : state) benchmark::DoNotOptimize(blend.interpolate(in));
+}
+
+void BM_Flow(benchmark::State& state) {
+  const InterpolationInput in = inputFor(state);
+  FlowInterpolatorOptions o;
+  o.disPreset = static_cast<int>(state.range(3));
+  FlowInterpolator flow(o);
+  flow.interpolate(in);  // warm-up: buffers
+  FlowTimings sum;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(flow.interpolate(in));
+    const FlowTimings& t = flow.lastTimings();
+    sum.flow += t.flow;
+    sum.splat += t.splat;
+    sum.decide += t.decide;
+    sum.fill += t.fill;
+    sum.compose += t.compose;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["dis_ms"] = sum.flow / n;
+  state.counters["splat_ms"] = sum.splat / n;
+  state.counters["decide_ms"] = sum.decide / n;
+  state.counters["fill_ms"] = sum.fill / n;
+  state.counters["compose_ms"] = sum.compose / n;
+}
+
+}  // namespace
+
+BENCHMARK(BM_Blend)->ArgNames({"frame", "depth", "hint", "unused"})->Args({50, 0, 0, 0})->Args({50, 1, 0, 0})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Flow)
+    ->ArgNames({"frame", "depth", "hint", "preset"})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_FAST})
+    ->Args({50, 1, 0, cv::DISOpticalFlow::PRESET_FAST})
+    ->Args({50, 0, 1, cv::DISOpticalFlow::PRESET_FAST})
+    ->Args({20, 0, 0, cv::DISOpticalFlow::PRESET_FAST})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_ULTRAFAST})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_MEDIUM})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
