@@ -1,12 +1,16 @@
 // The separable local convolution at 640x480, 3 channels, two inputs: the threaded, vectorized
 // kernel (full- and half-resolution kernel maps) against the naive reference loop. Counters:
-// GMAC/s with (K^2 + K) multiply-adds per pixel, channel and input.
+// GMAC/s with (K^2 + K) multiply-adds per pixel, channel and input. Then the whole interpolator
+// and the network + kernel on float frames with the shipped model.
 #include <random>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
 
 #include "interpolation/separable_conv.hpp"
+#include "interpolation/sepconv_interpolator.hpp"
 
 namespace {
 
@@ -67,5 +71,53 @@ void BM_SeparableConvNaive(benchmark::State& state) {
   state.counters["GMAC/s"] = benchmark::Counter(p.macs() * 1e-9 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SeparableConvNaive)->Arg(17)->Arg(25)->ArgName("K")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+// The whole interpolator at 640x480 with the shipped model (network in OpenCV DNN + our kernel),
+// with and without the rotation pre-alignment; skipped when the model is not found.
+namespace {
+
+void BM_SepconvInterpolator(benchmark::State& state) {
+  const std::string model = interpslam::findDefaultSepconvModel();
+  if (model.empty()) {
+    state.SkipWithError("models/sepconv-slim-k17.onnx not found");
+    return;
+  }
+  interpslam::InterpolatorOptions o;
+  o.modelPath = model;
+  interpslam::SepconvInterpolator interp(o);
+  cv::Mat a(480, 640, CV_8UC3), b(480, 640, CV_8UC3);
+  cv::randu(a, 0, 255);
+  cv::randu(b, 0, 255);
+  interpslam::PinholeCamera cam;
+  cam.fx = cam.fy = 525, cam.cx = 319.5, cam.cy = 239.5;
+  interpslam::InterpolationInput in;
+  in.image0 = a, in.image1 = b;
+  if (state.range(0)) {
+    in.camera = &cam;
+    in.R_10 = Eigen::Matrix3d(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
+  }
+  interp.interpolate(in);  // warm-up
+  for (auto _ : state) benchmark::DoNotOptimize(interp.interpolate(in).image.data);
+}
+BENCHMARK(BM_SepconvInterpolator)->Arg(0)->Arg(1)->ArgName("prealign")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// SepconvModel::synthesize at 640x480: OpenCV DNN forward + the separable convolution.
+void BM_SepconvNetwork(benchmark::State& state) {
+  const std::string model = interpslam::findDefaultSepconvModel();
+  if (model.empty()) {
+    state.SkipWithError("models/sepconv-slim-k17.onnx not found");
+    return;
+  }
+  interpslam::SepconvModel m(model);
+  cv::Mat a(480, 640, CV_32FC3), b(480, 640, CV_32FC3);
+  cv::randu(a, 0.f, 1.f);
+  cv::randu(b, 0.f, 1.f);
+  m.synthesize(a, b);
+  // network + kernel; the kernel alone is BM_SeparableConv/K:17/half:1
+  for (auto _ : state) benchmark::DoNotOptimize(m.synthesize(a, b).data);
+}
+BENCHMARK(BM_SepconvNetwork)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

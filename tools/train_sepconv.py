@@ -67,6 +67,7 @@ def main():
     ap.add_argument('--hint-noise', type=float, default=0.004, help='rad, per axis')
     ap.add_argument('--raw-max-px', type=float, default=7.0)
     ap.add_argument('--seed', type=int, default=0)
+    ap.add_argument('--set-lr', type=float, help='on resume: override the learning rate of the checkpoint')
     args = ap.parse_args()
 
     torch.set_num_threads(1)
@@ -85,6 +86,9 @@ def main():
         it = ck['iter']
         elapsed_before = ck.get('seconds', 0.0)
         rng = np.random.default_rng(args.seed + it)
+        if args.set_lr:
+            for g in opt.param_groups:
+                g['lr'] = args.set_lr
         print('resumed at iter', it, flush=True)
     start = time.time()
     running = None
@@ -93,7 +97,7 @@ def main():
         i0, mid, i1 = (torch.from_numpy(np.stack([b[j] for b in batch])) for j in range(3))
         if it == int(0.8 * args.max_iters):
             for g in opt.param_groups:
-                g['lr'] = args.lr * 0.3
+                g['lr'] *= 0.3
         out = net.synthesize(i0, i1)
         loss = (out - mid).abs().mean()
         opt.zero_grad()

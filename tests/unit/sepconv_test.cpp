@@ -8,8 +8,14 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "interpolation/interpolator.hpp"
 #include "interpolation/separable_conv.hpp"
+#include "interpolation/sepconv_interpolator.hpp"
+#include "synth/scenario.hpp"
+#include "util/error.hpp"
 
 namespace interpslam {
 namespace {
@@ -120,6 +126,195 @@ TEST(SeparableConv, DepthIsNeverMixedAcrossEdges) {
         EXPECT_NEAR(v, 3.f, 1e-5f);
       }
     }
+}
+
+// --- the C++ path against PyTorch -----------------------------------------------------------------
+
+const std::filesystem::path kFixtures = std::filesystem::path(INTERPSLAM_SOURCE_DIR) / "tests/fixtures/sepconv";
+
+// Reads our raw fixture format ("f32 C H W\n" + C*H*W little-endian float32) as a CV_32F C x (H*W) matrix.
+cv::Mat readF32(const std::filesystem::path& path, int& C, int& H, int& W) {
+  std::ifstream f(path, std::ios::binary);
+  std::string tag;
+  f >> tag >> C >> H >> W;
+  f.get();
+  if (!f || tag != "f32") throw Error(path.string(), "not an f32 fixture");
+  cv::Mat m(C, H * W, CV_32F);
+  f.read(reinterpret_cast<char*>(m.data), std::streamsize(sizeof(float)) * C * H * W);
+  if (!f) throw Error(path.string(), "truncated f32 fixture");
+  return m;
+}
+
+cv::Mat readFrame(const std::string& name) {
+  cv::Mat img = cv::imread((kFixtures / name).string(), cv::IMREAD_COLOR), f;
+  if (img.empty()) throw Error((kFixtures / name).string(), "cannot read");
+  img.convertTo(f, CV_32FC3, 1.0 / 255.0);
+  return f;
+}
+
+TEST(SepconvModel, MatchesPyTorchOnFixture) {
+  SepconvModel model((kFixtures / "tiny-k17.onnx").string());
+  EXPECT_EQ(model.kernelSize(), 17);
+  EXPECT_TRUE(model.halfResolutionMaps());
+  const cv::Mat out = model.synthesize(readFrame("frame0.png"), readFrame("frame1.png"));
+  ASSERT_EQ(out.size(), cv::Size(64, 64));
+  // Kernel maps of OpenCV DNN against PyTorch's.
+  const char* names[4] = {"kv0", "kh0", "kv1", "kh1"};
+  for (int m = 0; m < 4; ++m) {
+    int C, H, W;
+    const cv::Mat ref = readF32(kFixtures / (std::string(names[m]) + ".f32"), C, H, W);
+    const cv::Mat& got = model.kernelMaps()[m];
+    ASSERT_EQ(got.size[1], C);
+    ASSERT_EQ(got.size[2], H);
+    ASSERT_EQ(got.size[3], W);
+    const cv::Mat gotFlat(C, H * W, CV_32F, const_cast<float*>(got.ptr<float>()));
+    EXPECT_LT(cv::norm(gotFlat, ref, cv::NORM_INF), 1e-4 * std::max(1.0, cv::norm(ref, cv::NORM_INF))) << names[m];
+  }
+  // The synthesized frame (network + our separable convolution, half-res maps upsampled inside).
+  int C, H, W;
+  const cv::Mat ref = readF32(kFixtures / "output.f32", C, H, W);
+  ASSERT_EQ(C, 3);
+  std::vector<cv::Mat> planes;
+  cv::split(out, planes);
+  double maxErr = 0;
+  for (int c = 0; c < 3; ++c)
+    maxErr = std::max(maxErr, cv::norm(planes[c].reshape(1, 1), ref.row(c), cv::NORM_INF));
+  EXPECT_LT(maxErr, 1e-4);
+}
+
+TEST(SepconvModel, MissingOrBrokenModelThrowsError) {
+  InterpolatorOptions o;
+  o.modelPath = "/nonexistent/dir/model.onnx";
+  try {
+    makeSepconvInterpolator(o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/model.onnx"), std::string::npos) << e.what();
+  }
+  const std::filesystem::path bad = std::filesystem::temp_directory_path() / "interpslam_sepconv_bad.onnx";
+  { std::ofstream(bad) << "not an onnx file"; }
+  o.modelPath = bad.string();
+  EXPECT_THROW(makeSepconvInterpolator(o), Error);
+  std::filesystem::remove(bad);
+}
+
+// --- the shipped model on a rendered triplet ----------------------------------------------------------
+
+double psnr(const cv::Mat& a, const cv::Mat& b) { return cv::PSNR(a, b); }
+
+struct Triplet {
+  RenderedImage r0, mid, r1;
+  Eigen::Matrix3d R_10;
+  PinholeCamera camera;
+};
+
+Triplet renderTriplet(double s, double step) {
+  ScenarioOptions so;
+  so.seed = 4242;  // a scene never used for training
+  so.width = 320, so.height = 240;
+  const Scenario sc(ScenarioKind::Spin, so);
+  Triplet t;
+  t.r0 = sc.renderAt(s), t.mid = sc.renderAt(s + 0.5 * step), t.r1 = sc.renderAt(s + step);
+  t.R_10 = sc.poseAt(s + step).R.transpose() * sc.poseAt(s).R;
+  t.camera = sc.camera();
+  return t;
+}
+
+TEST(SepconvInterpolator, ShippedModelLoadsByDefault) {
+  ASSERT_FALSE(findDefaultSepconvModel().empty()) << "models/sepconv-slim-k17.onnx not found";
+  auto interp = makeSepconvInterpolator({});
+  EXPECT_EQ(interp->name(), "sepconv");
+}
+
+TEST(SepconvInterpolator, BeatsBlendOnRenderedTriplets) {
+  auto interp = makeSepconvInterpolator({});
+  // Slow part of the path (a few px): no hint needed.
+  {
+    const Triplet t = renderTriplet(10.0, 2.0);
+    InterpolationInput in;
+    in.image0 = t.r0.colour, in.image1 = t.r1.colour;
+    const InterpolationOutput out = interp->interpolate(in);
+    ASSERT_EQ(out.image.type(), CV_8UC3);
+    ASSERT_TRUE(out.depth.empty());
+    cv::Mat blend;
+    cv::addWeighted(t.r0.colour, 0.5, t.r1.colour, 0.5, 0.0, blend);
+    EXPECT_GT(psnr(out.image, t.mid.colour), psnr(blend, t.mid.colour) + 0.5);
+  }
+  // Fast rotation (0.1 rad/frame, ~26 px at 320x240) with the rotation hint: pre-aligned sepconv.
+  {
+    const Triplet t = renderTriplet(45.0, 1.0);
+    InterpolationInput in;
+    in.image0 = t.r0.colour, in.image1 = t.r1.colour;
+    in.camera = &t.camera;
+    in.R_10 = t.R_10;
+    const InterpolationOutput out = interp->interpolate(in);
+    cv::Mat blend;
+    cv::addWeighted(t.r0.colour, 0.5, t.r1.colour, 0.5, 0.0, blend);
+    const double pSep = psnr(out.image, t.mid.colour), pBlend = psnr(blend, t.mid.colour);
+    EXPECT_GT(pSep, pBlend + 3.0) << "sepconv " << pSep << " dB, blend " << pBlend << " dB";
+    // Grey input gives grey output of the same quality class.
+    InterpolationInput g = in;
+    cv::cvtColor(t.r0.colour, g.image0, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(t.r1.colour, g.image1, cv::COLOR_BGR2GRAY);
+    const InterpolationOutput og = interp->interpolate(g);
+    ASSERT_EQ(og.image.type(), CV_8UC1);
+    cv::Mat midGrey;
+    cv::cvtColor(t.mid.colour, midGrey, cv::COLOR_BGR2GRAY);
+    EXPECT_GT(psnr(og.image, midGrey), pBlend + 3.0);
+  }
+}
+
+TEST(SepconvInterpolator, DepthFollowsTheMiddleAndIsNotInvented) {
+  auto interp = makeSepconvInterpolator({});
+  const Triplet t = renderTriplet(45.0, 1.0);
+  InterpolationInput in;
+  in.image0 = t.r0.colour, in.image1 = t.r1.colour;
+  in.depth0 = t.r0.depth, in.depth1 = t.r1.depth;
+  in.camera = &t.camera;
+  in.R_10 = t.R_10;
+  const InterpolationOutput out = interp->interpolate(in);
+  ASSERT_EQ(out.depth.type(), CV_32FC1);
+  ASSERT_EQ(out.depth.size(), t.mid.depth.size());
+  // Where both the result and the truth have depth, most pixels are within 3 %; and no pixel is
+  // far from every input depth around it (no in-between depth invented across an edge).
+  int valid = 0, good = 0;
+  for (int y = 0; y < out.depth.rows; ++y)
+    for (int x = 0; x < out.depth.cols; ++x) {
+      const float d = out.depth.at<float>(y, x), g = t.mid.depth.at<float>(y, x);
+      if (d > 0 && g > 0) {
+        ++valid;
+        good += std::abs(d - g) < 0.03f * g;
+      }
+    }
+  ASSERT_GT(valid, out.depth.rows * out.depth.cols / 2);
+  EXPECT_GT(double(good) / valid, 0.9);
+}
+
+TEST(SepconvInterpolator, RejectsBadInput) {
+  auto interp = makeSepconvInterpolator({});
+  InterpolationInput in;
+  in.image0 = cv::Mat(64, 64, CV_8UC3, cv::Scalar::all(9));
+  in.image1 = cv::Mat(64, 80, CV_8UC3, cv::Scalar::all(9));
+  EXPECT_THROW(interp->interpolate(in), Error);
+  in.image1 = in.image0.clone();
+  in.t = 1.0;
+  EXPECT_THROW(interp->interpolate(in), Error);
+  in.t = 0.5;
+  const InterpolationOutput out = interp->interpolate(in);  // odd size (64x64 is fine; pads inside)
+  EXPECT_EQ(out.image.size(), in.image0.size());
+}
+
+TEST(SepconvInterpolator, OddSizesArePaddedNotResized) {
+  auto interp = makeSepconvInterpolator({});
+  const Triplet t = renderTriplet(10.0, 2.0);
+  const cv::Rect roi(0, 0, 301, 203);
+  InterpolationInput in;
+  in.image0 = t.r0.colour(roi).clone(), in.image1 = t.r1.colour(roi).clone();
+  const InterpolationOutput out = interp->interpolate(in);
+  ASSERT_EQ(out.image.size(), roi.size());
+  cv::Mat blend;
+  cv::addWeighted(in.image0, 0.5, in.image1, 0.5, 0.0, blend);
+  EXPECT_GT(psnr(out.image, t.mid.colour(roi)), psnr(blend, t.mid.colour(roi)));
 }
 
 }  // namespace
