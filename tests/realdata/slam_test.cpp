@@ -1,0 +1,85 @@
+// The SLAM system on the real sequences in ../shared/data, against ORB-SLAM2's numbers measured on
+// a machine like ours (../shared/data/README.md: 7scenes-a RGB-D 500/500 tracked, ATE 0.067 m;
+// monocular keyframe ATE 0.035 m). The bounds are regression guards a little above those numbers;
+// the README states the measured values side by side.
+#include <gtest/gtest.h>
+
+#include "eval/ate.hpp"
+#include "io/dataset.hpp"
+#include "io/settings.hpp"
+#include "slam/system.hpp"
+#include "test_support.hpp"
+
+using namespace interpslam;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  std::size_t frames = 0, tracked = 0;
+  std::optional<std::size_t> first;
+  Trajectory trajectory, keyFrames, groundTruth;
+};
+
+Result runOn(const fs::path& dir, bool rgbd, bool sequential) {
+  Settings s = loadSettings(dir / "settings.yaml");
+  DatasetOptions o;
+  o.depthMapFactor = s.depthMapFactor;
+  o.useDepth = rgbd;
+  o.expectedWidth = s.camera.width;
+  o.expectedHeight = s.camera.height;
+  auto d = openDataset(dir, std::nullopt, o);
+  SystemOptions so;
+  so.rgbd = rgbd;
+  so.sequential = sequential;
+  System sys(s, so);
+  Result r;
+  for (std::size_t i = 0; i < d->size(); ++i) {
+    FrameData f = d->load(i);
+    FrameResult fr = sys.track(f.image, f.depth, f.timestamp);
+    ++r.frames;
+    if (fr.tracked) {
+      ++r.tracked;
+      if (!r.first) r.first = i;
+    }
+  }
+  sys.finish();
+  r.trajectory = sys.trajectory();
+  r.keyFrames = sys.keyFrameTrajectory();
+  r.groundTruth = readDatasetGroundTruth(*d);
+  return r;
+}
+
+}  // namespace
+
+TEST(RealDataSlam, SevenScenesRgbdTracksEveryFrame) {
+  fs::path d = test::sharedDataDir() / "7scenes-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  Result r = runOn(d, /*rgbd=*/true, /*sequential=*/true);
+  EXPECT_EQ(r.tracked, r.frames);
+  AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Se3);
+  EXPECT_EQ(ate.stats.count, 500u);
+  EXPECT_LT(ate.stats.rmse, 0.075) << "ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.067 m)";
+}
+
+TEST(RealDataSlam, SevenScenesMonocularInitializesAndTracks) {
+  fs::path d = test::sharedDataDir() / "7scenes-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  Result r = runOn(d, /*rgbd=*/false, /*sequential=*/false);
+  ASSERT_TRUE(r.first.has_value());
+  EXPECT_LE(*r.first, 60u);
+  EXPECT_GE(r.tracked, 0.85 * r.frames);
+  AteResult ate = computeAte(r.groundTruth, r.keyFrames, AlignMode::Sim3);
+  EXPECT_LT(ate.stats.rmse, 0.045) << "keyframe ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.035 m)";
+}
+
+TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
+  fs::path d = test::sharedDataDir() / "kitti-snippet-straight";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  Result r = runOn(d, /*rgbd=*/false, /*sequential=*/true);
+  ASSERT_TRUE(r.first.has_value());
+  EXPECT_LE(*r.first, 10u);
+  EXPECT_GE(r.tracked, r.frames - *r.first - 1);
+  AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Sim3);
+  EXPECT_LT(ate.stats.rmse, 0.5) << "ATE rmse " << ate.stats.rmse << " m over a ~50 m drive";
+}
