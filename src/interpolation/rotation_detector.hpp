@@ -1,0 +1,23 @@
+#pragma once
+// Rotation detection (the paper's eq. 1-2): after a real frame t is tracked,
+// T_rel = T_cw(t) * T_cw(t-1)^-1 and theta = acos(clamp((tr(R_rel) - 1) / 2, -1, 1)).
+// Interpolation is on while theta exceeds beta. The threshold may also be given per second
+// (theta divided by the frame interval), for datasets whose frame rate differs from the paper's.
+#include <optional>
+
+#include "geometry/se3.hpp"
+
+namespace interpslam {
+
+// Rotation angle (rad) between two camera poses T_cw.
+double relativeRotation(const SE3& T_cw_prev, const SE3& T_cw_cur);
+
+struct RotationThreshold {
+  double beta = 0.03;                   // rad per frame (paper: 0.03 on KITTI)
+  std::optional<double> betaPerSecond;  // rad/s; when set it replaces beta
+  // The per-frame threshold for a frame interval of dt seconds.
+  double perFrame(double dt) const { return betaPerSecond && dt > 0 ? *betaPerSecond * dt : beta; }
+  bool exceeded(double theta, double dt) const { return theta > perFrame(dt); }
+};
+
+}  // namespace interpslam

@@ -1,0 +1,54 @@
+#pragma once
+// Interpolation scheduling policies (`--interp`): how many frames to synthesize between the last
+// real frame and the next one, and how to retry a real frame that fails to track.
+//  - off:      never (the ORB-SLAM2 baseline).
+//  - paper:    exactly the paper: when the last real frame was detected rotating fast
+//              (theta > beta), one frame is synthesized between it and the next real frame;
+//              synthesized frames get no rotation detection.
+//  - always:   one synthesized frame between every pair (the paper's TUM experiments).
+//  - adaptive: beyond the paper: decided before tracking the next real frame from the rotation
+//              the motion model predicts, in steps of at most beta: ceil(theta_pred / beta) - 1
+//              synthesized frames (at least 1 when theta_pred > beta, at most maxFrames); and when a
+//              real frame fails to track or its inliers collapse, tracking goes back to the last
+//              tracked real frame and retries through 1, then 2, then 4 synthesized frames before
+//              the frame is declared lost.
+#include <string>
+#include <vector>
+
+#include "interpolation/rotation_detector.hpp"
+
+namespace interpslam {
+
+enum class InterpolationPolicy { Off, Paper, Always, Adaptive };
+InterpolationPolicy parseInterpolationPolicy(const std::string& name);  // throws Error
+std::string toString(InterpolationPolicy p);
+
+struct SchedulerOptions {
+  InterpolationPolicy policy = InterpolationPolicy::Adaptive;
+  RotationThreshold threshold;
+  int maxFrames = 4;                          // most synthesized frames between two real frames
+  std::vector<int> retrySchedule = {1, 2, 4};  // adaptive: synthesized frames tried after a failure
+  double collapseRatio = 0.25;                // inliers below this fraction of the last real frame's: collapse
+  int minInliers = 30;
+};
+
+class InterpolationScheduler {
+ public:
+  explicit InterpolationScheduler(const SchedulerOptions& options) : options_(options) {}
+  const SchedulerOptions& options() const { return options_; }
+
+  // Frames to synthesize before tracking the next real frame. thetaLast: rotation measured
+  // between the last two tracked real frames (the paper's detection; < 0 when unknown);
+  // thetaPredicted: rotation the motion model predicts for the next interval (< 0 when unknown);
+  // dt: the real frame interval in seconds.
+  int planned(double thetaLast, double thetaPredicted, double dt) const;
+  // Frame counts to retry with after the planned attempt failed (empty: no retry).
+  std::vector<int> retries(int plannedFrames) const;
+  // Whether a tracked real frame counts as failed: its inliers collapsed against the last one.
+  bool collapsed(int inliers, int lastInliers) const;
+
+ private:
+  SchedulerOptions options_;
+};
+
+}  // namespace interpslam

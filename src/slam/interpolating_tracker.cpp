@@ -1,0 +1,118 @@
+#include "slam/interpolating_tracker.hpp"
+
+#include <chrono>
+
+namespace interpslam {
+
+namespace {
+
+// The fraction s of a motion V (slerp of the rotation from identity, translation scaled).
+SE3 fractionOf(const SE3& V, double s) { return interpolate(SE3(), V, s); }
+
+}  // namespace
+
+InterpolatingTracker::InterpolatingTracker(System& system, const InterpolationConfig& config,
+                                           const PinholeCamera& camera)
+    : system_(system), scheduler_(config.scheduler), camera_(camera) {
+  if (config.scheduler.policy != InterpolationPolicy::Off)
+    interpolator_ = makeInterpolator(config.interpolator, config.interpolatorOptions);
+}
+
+InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat& image, const cv::Mat& depth,
+                                                            double timestamp, bool hint, RealFrameReport& report) {
+  Attempt a;
+  Tracking& tracking = system_.tracking();
+  if (realVelocity_) tracking.setVelocity(fractionOf(*realVelocity_, 1.0 / (n + 1)));
+  ++report.attempts;
+  for (int j = 1; j <= n; ++j) {
+    const double t = static_cast<double>(j) / (n + 1);
+    InterpolationInput in;
+    in.image0 = prevImage_;
+    in.image1 = image;
+    if (!prevDepth_.empty() && !depth.empty()) {
+      in.depth0 = prevDepth_;
+      in.depth1 = depth;
+    }
+    in.t = t;
+    in.camera = &camera_;
+    if (hint && realVelocity_) in.R_10 = realVelocity_->R;
+    auto t0 = std::chrono::steady_clock::now();
+    InterpolationOutput out = interpolator_->interpolate(in);
+    report.interpolationMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++report.synthesizedTotal;
+    FrameResult r = system_.track(out.image, out.depth, prevTime_ + t * (timestamp - prevTime_), /*synthetic=*/true);
+    a.synthetic.push_back(r);
+    if (!r.tracked) return a;  // the run of synthesized frames broke: this attempt failed
+  }
+  a.real = system_.track(image, depth, timestamp, /*synthetic=*/false);
+  a.ok = a.real.tracked;
+  return a;
+}
+
+RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Mat& depth, double timestamp) {
+  RealFrameReport report;
+  Tracking& tracking = system_.tracking();
+  const bool trackingOk = tracking.state() == TrackingState::Ok && havePrev_ && prevPose_;
+  const double dt = havePrev_ ? timestamp - prevTime_ : 0.0;
+  // the paper's detection on the last two real frames; constant velocity predicts the same rotation
+  const double thetaLast = prevPose_ && prevPrevPose_ ? relativeRotation(*prevPrevPose_, *prevPose_) : -1.0;
+  report.thetaPredicted = realVelocity_ ? rotationAngle(realVelocity_->R) : -1.0;
+  const int planned = trackingOk && interpolator_ ? scheduler_.planned(thetaLast, report.thetaPredicted, dt) : 0;
+  const std::vector<int> retries = trackingOk && interpolator_ ? scheduler_.retries(planned) : std::vector<int>{};
+
+  Attempt accepted;
+  if (retries.empty()) {
+    accepted = attempt(planned, image, depth, timestamp, true, report);
+  } else {
+    const Tracking::Snapshot snap = tracking.snapshot();
+    tracking.setAllowReset(false);
+    accepted = attempt(planned, image, depth, timestamp, true, report);
+    bool good = accepted.ok && !scheduler_.collapsed(accepted.real.inliers, lastInliers_);
+    for (std::size_t k = 0; !good && k < retries.size(); ++k) {
+      tracking.restore(snap);
+      Attempt a = attempt(retries[k], image, depth, timestamp, false, report);
+      report.retried = true;
+      if (a.ok && !scheduler_.collapsed(a.real.inliers, lastInliers_)) {
+        accepted = a;
+        good = true;
+      }
+    }
+    tracking.setAllowReset(true);
+    if (!good) {
+      // every attempt failed: the frame is tracked (or lost) as without interpolation
+      tracking.restore(snap);
+      accepted = attempt(0, image, depth, timestamp, false, report);
+    }
+  }
+  report.result = accepted.real;
+  report.synthesized = static_cast<int>(accepted.synthetic.size());
+  report.syntheticResults = std::move(accepted.synthetic);
+  report.fired = report.synthesizedTotal > 0;
+
+  // bookkeeping for the next real frame
+  if (report.result.tracked && report.result.T_cw) {
+    if (prevPose_ && trackingOk) {
+      realVelocity_ = (*report.result.T_cw) * prevPose_->inverse();
+      report.theta = rotationAngle(realVelocity_->R);
+      prevPrevPose_ = prevPose_;
+    } else {
+      realVelocity_.reset();
+      prevPrevPose_.reset();
+    }
+    prevPose_ = report.result.T_cw;
+    if (realVelocity_) tracking.setVelocity(realVelocity_);
+    lastInliers_ = report.result.inliers;
+  } else {
+    prevPose_.reset();
+    prevPrevPose_.reset();
+    realVelocity_.reset();
+    lastInliers_ = 0;
+  }
+  prevImage_ = image;
+  prevDepth_ = depth;
+  prevTime_ = timestamp;
+  havePrev_ = true;
+  return report;
+}
+
+}  // namespace interpslam

@@ -1,0 +1,70 @@
+#pragma once
+// The InterpolationScheduler in the data flow (DESIGN.md): between the frame source and tracking
+// it measures the rotation of the real frames (the paper's detection), asks the scheduling
+// policy how many frames to synthesize before the next real frame, makes them with the
+// interpolator and tracks them, then the real frame; with the adaptive policy a real frame that
+// fails (or whose inliers collapse) is retried from the last tracked real frame through 1, 2, 4
+// synthesized frames. The motion model is kept per real-frame interval and scaled to each step.
+// Synthesized frames never reach the trajectory.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "interpolation/interpolator.hpp"
+#include "interpolation/scheduler.hpp"
+#include "slam/system.hpp"
+
+namespace interpslam {
+
+struct InterpolationConfig {
+  SchedulerOptions scheduler;
+  std::string interpolator = "flow";
+  InterpolatorOptions interpolatorOptions;
+};
+
+// What happened to one real frame.
+struct RealFrameReport {
+  FrameResult result;              // the real frame's tracking in the accepted attempt
+  double theta = -1;               // rotation since the previous tracked real frame (rad), -1 unknown
+  double thetaPredicted = -1;      // rotation the motion model predicted before tracking, -1 unknown
+  bool fired = false;              // any frame was synthesized for it
+  int synthesized = 0;             // synthesized frames in the accepted attempt
+  int synthesizedTotal = 0;        // in all attempts
+  int attempts = 0;                // tracking attempts (1 without retries)
+  bool retried = false;
+  double interpolationMs = 0;      // time spent synthesizing (all attempts)
+  std::vector<FrameResult> syntheticResults;  // accepted attempt
+};
+
+class InterpolatingTracker {
+ public:
+  // camera: for the interpolators' rotation pre-alignment.
+  InterpolatingTracker(System& system, const InterpolationConfig& config, const PinholeCamera& camera);
+  RealFrameReport process(const cv::Mat& image, const cv::Mat& depth, double timestamp);
+  const InterpolationScheduler& scheduler() const { return scheduler_; }
+
+ private:
+  struct Attempt {
+    bool ok = false;
+    FrameResult real;
+    std::vector<FrameResult> synthetic;
+  };
+  Attempt attempt(int n, const cv::Mat& image, const cv::Mat& depth, double timestamp, bool hint,
+                  RealFrameReport& report);
+
+  System& system_;
+  InterpolationScheduler scheduler_;
+  std::unique_ptr<Interpolator> interpolator_;
+  PinholeCamera camera_;
+  cv::Mat prevImage_, prevDepth_;
+  double prevTime_ = 0;
+  bool havePrev_ = false;
+  std::optional<SE3> prevPose_, prevPrevPose_;  // T_cw of the last two real frames, when both tracked
+  std::optional<SE3> realVelocity_;             // T_prev * T_prevprev^-1 (per real interval)
+  int lastInliers_ = 0;
+};
+
+}  // namespace interpslam
