@@ -19,7 +19,26 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--out", o->out, "Output folder (trajectory.txt, keyframes.txt, stats.json)")->required();
   app->add_option("--max-frames", *maxFrames, "Stop after N frames");
   app->add_flag("--quiet", o->quiet, "No progress line");
-  cmds.push_back({app, [o, format, maxFrames] {
+  auto policy = std::make_shared<std::string>(), interp = std::make_shared<std::string>();
+  auto beta = std::make_shared<double>(-1), betaPs = std::make_shared<double>(-1);
+  auto maxInterp = std::make_shared<int>(-1);
+  auto allowKf = std::make_shared<std::string>();
+  app->add_option("--interp", *policy, "Interpolation policy off|paper|always|adaptive (default: settings, else off)");
+  app->add_option("--interpolator", *interp, "blend|flow|sepconv (default: settings, else flow)");
+  app->add_option("--beta", *beta, "Rotation threshold, rad per frame (default: Interpolation.beta, 0.03)");
+  app->add_option("--beta-per-second", *betaPs, "Rotation threshold in rad/s (replaces --beta)");
+  app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
+  app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
+  app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
+  cmds.push_back({app, [o, format, maxFrames, policy, interp, beta, betaPs, maxInterp, allowKf] {
+                    if (!policy->empty()) o->policy = *policy;
+                    if (!interp->empty()) o->interpolator = *interp;
+                    if (*beta != -1) o->beta = *beta;
+                    if (*betaPs != -1) o->betaPerSecond = *betaPs;
+                    if (*maxInterp != -1) o->maxInterpolated = *maxInterp;
+                    if (*allowKf == "yes") o->allowKeyframes = true;
+                    else if (*allowKf == "no") o->allowKeyframes = false;
+                    else if (!allowKf->empty()) throw Error("--allow-keyframes: expected yes or no");
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
                     if (*maxFrames == 0 || *maxFrames < -1) throw Error("--max-frames: must be a positive number");
                     if (*maxFrames > 0) o->maxFrames = static_cast<std::size_t>(*maxFrames);

@@ -37,6 +37,27 @@ nlohmann::json toJson(const TimingStats& t) {
 
 }  // namespace
 
+InterpolationConfig interpolationConfig(const Settings& settings, const RunOptions& o) {
+  InterpolationConfig c;
+  const InterpolationSettings& in = settings.interpolation;
+  std::string policy = o.policy ? *o.policy : (in.policy.empty() ? "off" : in.policy);
+  c.scheduler.policy = parseInterpolationPolicy(policy);
+  c.interpolator = o.interpolator ? *o.interpolator : (in.interpolator.empty() ? "flow" : in.interpolator);
+  const auto& names = interpolatorNames();
+  if (std::find(names.begin(), names.end(), c.interpolator) == names.end())
+    throw Error("--interpolator: '" + c.interpolator + "' is not one of blend, flow, sepconv");
+  c.scheduler.threshold.beta = o.beta ? *o.beta : in.beta;
+  if (!(c.scheduler.threshold.beta > 0) || c.scheduler.threshold.beta >= 3.14159)
+    throw Error("--beta: must be in (0, pi) radians");
+  c.scheduler.threshold.betaPerSecond = o.betaPerSecond ? o.betaPerSecond : in.betaPerSecond;
+  if (c.scheduler.threshold.betaPerSecond && !(*c.scheduler.threshold.betaPerSecond > 0))
+    throw Error("--beta-per-second: must be positive");
+  c.scheduler.maxFrames = o.maxInterpolated ? *o.maxInterpolated : in.maxFrames;
+  if (c.scheduler.maxFrames < 1 || c.scheduler.maxFrames > 16) throw Error("--max-interp: must be in 1..16");
+  c.interpolatorOptions.modelPath = o.modelPath;
+  return c;
+}
+
 RunSummary runSequence(const RunOptions& o) {
   // --- check everything before any work
   Settings settings = loadSettings(o.settings);
@@ -68,6 +89,8 @@ RunSummary runSequence(const RunOptions& o) {
   dopt.expectedWidth = settings.camera.width;
   dopt.expectedHeight = settings.camera.height;
   dataset = openDataset(o.dataset, dataset->format(), dopt);
+  InterpolationConfig ic = interpolationConfig(settings, o);
+  const bool allowKeyframes = o.allowKeyframes.value_or(settings.interpolation.allowKeyframes);
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
@@ -77,11 +100,17 @@ RunSummary runSequence(const RunOptions& o) {
   so.rgbd = rgbd;
   so.sequential = o.sequential;
   so.seed = o.seed;
+  so.syntheticKeyFrames = allowKeyframes;
   System system(settings, so);
+  InterpolatingTracker tracker(system, ic, settings.camera);
   std::size_t n = dataset->size();
   if (o.maxFrames) n = std::min(n, *o.maxFrames);
   RunSummary s;
   s.mode = rgbd ? "rgbd" : "mono";
+  s.policy = toString(ic.scheduler.policy);
+  s.interpolator = ic.interpolator;
+  s.beta = ic.scheduler.threshold.beta;
+  double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);
   nlohmann::json perFrame = nlohmann::json::array();
   std::vector<double> trackMs, extractMs;
@@ -89,7 +118,13 @@ RunSummary runSequence(const RunOptions& o) {
   auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < n; ++i) {
     FrameData f = dataset->load(i);
-    FrameResult r = system.track(f.image, f.depth, f.timestamp, false);
+    RealFrameReport rep = tracker.process(f.image, f.depth, f.timestamp);
+    const FrameResult& r = rep.result;
+    s.synthesizedFrames += rep.synthesizedTotal;
+    s.synthesizedAccepted += rep.synthesized;
+    s.framesInterpolated += rep.fired;
+    s.retried += rep.retried;
+    interpMs += rep.interpolationMs;
     ++s.frames;
     if (r.tracked) {
       ++s.tracked;
@@ -113,6 +148,14 @@ RunSummary runSequence(const RunOptions& o) {
                         {"keyframe", r.newKeyFrame},
                         {"relocalized", r.relocalized},
                         {"reset", r.reset},
+                        {"theta", rep.theta},
+                        {"theta_predicted", rep.thetaPredicted},
+                        {"interpolated", rep.fired},
+                        {"synthesized", rep.synthesized},
+                        {"synthesized_total", rep.synthesizedTotal},
+                        {"attempts", rep.attempts},
+                        {"retried", rep.retried},
+                        {"interp_ms", rep.interpolationMs},
                         {"track_ms", r.trackMs},
                         {"extract_ms", r.extractMs}});
     progress.update(i + 1);
@@ -127,6 +170,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.meanInliers = s.frames ? inliers / s.frames : 0;
   s.keyFrames = system.numKeyFrames();
   s.mapPoints = system.numMapPoints();
+  s.interpolationMsPerFrame = s.synthesizedFrames ? interpMs / s.synthesizedFrames : 0.0;
 
   // --- outputs (atomic)
   s.trajectoryFile = o.out / "trajectory.txt";
@@ -156,6 +200,17 @@ RunSummary runSequence(const RunOptions& o) {
       {"inliers_per_frame", s.meanInliers},
       {"wall_seconds", s.wallSeconds},
       {"fps", s.fps},
+      {"interpolation",
+       {{"policy", s.policy},
+        {"interpolator", s.interpolator},
+        {"beta", s.beta},
+        {"allow_keyframes", allowKeyframes},
+        {"frames_interpolated", s.framesInterpolated},
+        {"synthesized_frames", s.synthesizedFrames},
+        {"synthesized_accepted", s.synthesizedAccepted},
+        {"retried_frames", s.retried},
+        {"ms_per_synthesized_frame", s.interpolationMsPerFrame},
+        {"total_ms", interpMs}}},
       {"local_mapping",
        {{"keyframes_processed", ms.keyFramesProcessed},
         {"points_triangulated", ms.pointsTriangulated},
@@ -184,6 +239,16 @@ std::string formatRunSummary(const RunSummary& s) {
                 "%.1f ms)\n",
                 s.trackingMs.median, s.trackingMs.mean, s.trackingMs.p95, s.trackingMs.max, s.extractMs.median);
   os << buf;
+  if (s.policy != "off") {
+    std::snprintf(buf, sizeof buf,
+                  "interpolation %s (%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
+                  "%zu retried, %.1f ms per synthesized frame\n",
+                  s.policy.c_str(), s.interpolator.c_str(), s.beta, s.framesInterpolated, s.synthesizedFrames,
+                  s.synthesizedAccepted, s.retried, s.interpolationMsPerFrame);
+    os << buf;
+  } else {
+    os << "interpolation off\n";
+  }
   std::snprintf(buf, sizeof buf, "wall %.1f s (%.1f frames/s)\n", s.wallSeconds, s.fps);
   os << buf;
   os << "wrote " << s.trajectoryFile.string() << ", " << s.keyFramesFile.string() << ", " << s.statsFile.string()

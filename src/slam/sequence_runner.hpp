@@ -10,6 +10,7 @@
 
 #include "io/dataset.hpp"
 #include "io/settings.hpp"
+#include "slam/interpolating_tracker.hpp"
 
 namespace interpslam {
 
@@ -23,7 +24,18 @@ struct RunOptions {
   std::filesystem::path out;
   bool quiet = false;
   std::optional<std::size_t> maxFrames;
+  // Interpolation: command-line choices override the settings file's Interpolation.* keys.
+  std::optional<std::string> policy;        // off|paper|always|adaptive
+  std::optional<std::string> interpolator;  // blend|flow|sepconv
+  std::optional<double> beta, betaPerSecond;
+  std::optional<int> maxInterpolated;
+  std::optional<bool> allowKeyframes;
+  std::string modelPath;                    // sepconv ONNX
 };
+
+// The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,
+// then the options. Throws Error for bad values.
+InterpolationConfig interpolationConfig(const Settings& settings, const RunOptions& options);
 
 struct TimingStats {
   double median = 0, mean = 0, p95 = 0, max = 0;
@@ -37,6 +49,10 @@ struct RunSummary {
   TimingStats trackingMs, extractMs;
   double meanMatches = 0, meanInliers = 0;
   double wallSeconds = 0, fps = 0;
+  std::string policy, interpolator;
+  double beta = 0;
+  std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0;
+  double interpolationMsPerFrame = 0;
   std::filesystem::path trajectoryFile, keyFramesFile, statsFile;
 };
 

@@ -13,6 +13,7 @@ System::System(const Settings& settings, const SystemOptions& options)
   TrackingOptions to;
   to.rgbd = options.rgbd;
   to.seed = options.seed;
+  to.syntheticKeyFrames = options.syntheticKeyFrames;
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }
 

@@ -15,6 +15,7 @@ struct SystemOptions {
   bool rgbd = true;
   bool sequential = false;
   std::uint64_t seed = 0;
+  bool syntheticKeyFrames = false;  // Interpolation.allowKeyframes
 };
 
 class System {
@@ -35,6 +36,7 @@ class System {
 
   const Map& map() const { return *map_; }
   const Tracking& tracking() const { return *tracking_; }
+  Tracking& tracking() { return *tracking_; }
   LocalMappingStats mappingStats() const { return mapper_->stats(); }
   std::size_t numKeyFrames() const;
   std::size_t numMapPoints() const;

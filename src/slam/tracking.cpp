@@ -119,14 +119,18 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     state_ = TrackingState::Ok;
     if (last_.T_cw) velocity_ = (*current_.T_cw) * last_.T_cw->inverse();
     else velocity_.reset();
+    // outliers of the pose optimization are dropped before a keyframe is made from the frame:
+    // kept (as ORB-SLAM2 does) they pull the keyframe off in its first local BA
+    for (int i = 0; i < current_.size(); ++i)
+      if (current_.outlier[i]) {
+        current_.points[i] = nullptr;
+        current_.outlier[i] = 0;
+      }
     if (needNewKeyFrame()) {
       std::unique_lock lock(map_.mutex());
       createNewKeyFrame();
       r.newKeyFrame = true;
     }
-    // outliers may go into a new keyframe (its BA decides), but the next frame must not use them
-    for (int i = 0; i < current_.size(); ++i)
-      if (current_.outlier[i]) current_.points[i] = nullptr;
     r.tracked = true;
     r.T_cw = current_.T_cw;
     lastKnownPose_ = current_.T_cw;
@@ -138,7 +142,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     current_.T_cw.reset();
     bool youngMap = map_.numKeyFrames() <= 5;
     bool rgbdGiveUp = options_.rgbd && current_.id >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
-    if (youngMap || rgbdGiveUp) {
+    if (allowReset_ && (youngMap || rgbdGiveUp)) {
       reset();
       r.reset = true;
     }
@@ -569,6 +573,7 @@ bool Tracking::trackLocalMap(FrameResult& r) {
 
 bool Tracking::needNewKeyFrame() const {
   if (mapper_.stopped()) return false;
+  if (current_.synthetic && !options_.syntheticKeyFrames) return false;
   const int nKFs = static_cast<int>(map_.numKeyFrames());
   if (current_.id < lastRelocFrameId_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
   int minObs = nKFs <= 2 ? 2 : 3;
@@ -636,6 +641,29 @@ void Tracking::createNewKeyFrame() {
   mapper_.insertKeyFrame(kf);
   lastKeyFrame_ = kf;
   lastKeyFrameFrameId_ = current_.id;
+}
+
+Tracking::Snapshot Tracking::snapshot() const {
+  return {last_,           velocity_,          lastKnownPose_,     state_,        referenceKF_,
+          lastKeyFrame_,   lastKeyFrameFrameId_, lastRelocFrameId_, lostSince_, relative_.size(),
+          matchesInliers_};
+}
+
+void Tracking::restore(const Snapshot& s) {
+  last_ = s.last;
+  velocity_ = s.velocity;
+  lastKnownPose_ = s.lastKnownPose;
+  state_ = s.state;
+  referenceKF_ = s.referenceKF;
+  lastKeyFrame_ = s.lastKeyFrame;
+  lastKeyFrameFrameId_ = s.lastKeyFrameFrameId;
+  lastRelocFrameId_ = s.lastRelocFrameId;
+  lostSince_ = s.lostSince;
+  relative_.resize(std::min(relative_.size(), s.relativeCount));
+  matchesInliers_ = s.matchesInliers;
+  // points of the last frame may have been replaced or culled since the snapshot
+  for (auto& mp : last_.points)
+    if (mp && mp->bad) mp = mp->resolve();
 }
 
 void Tracking::reset() {

@@ -32,6 +32,7 @@ struct TrackingOptions {
   int minInitKeypoints = 100;    // monocular: keypoints needed to try initialization
   int minRgbdInitPoints = 300;   // RGB-D: keypoints with depth needed to initialize (ORB-SLAM2: 500 total)
   int relocalizationKeyFrames = 12;  // most recent keyframes tried when lost
+  bool syntheticKeyFrames = false;   // may synthesized frames become keyframes (Interpolation.allowKeyframes)
 };
 
 // What happened to one frame.
@@ -67,6 +68,9 @@ class Tracking {
   // The last frame's pose (if tracked) and the motion model's velocity T_cur_last (if any).
   std::optional<SE3> lastPose() const { return last_.T_cw; }
   std::optional<SE3> velocity() const { return velocity_; }
+  // Replaces the motion model's velocity (per tracked step), e.g. scaled to the step of a
+  // synthesized frame.
+  void setVelocity(const std::optional<SE3>& v) { velocity_ = v; }
 
   // Poses of every frame that was tracked, relative to its reference keyframe (ORB-SLAM2 keeps
   // them so that later map refinements reach the trajectory); T_cw = T_c_ref * ref->T_cw.
@@ -80,6 +84,23 @@ class Tracking {
   const std::vector<RelativePose>& relativePoses() const { return relative_; }
 
   std::uint64_t resets() const { return resets_; }
+
+  // Tracking state between frames, so that a caller can try a frame (or a run of synthesized
+  // frames and the frame) and go back when the attempt fails. Restoring does not undo map changes:
+  // an attempt that made a keyframe keeps it (only possible with syntheticKeyFrames).
+  struct Snapshot {
+    Frame last;
+    std::optional<SE3> velocity, lastKnownPose;
+    TrackingState state;
+    KeyFrame *referenceKF, *lastKeyFrame;
+    std::uint64_t lastKeyFrameFrameId, lastRelocFrameId, lostSince;
+    std::size_t relativeCount;
+    int matchesInliers;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+  // While false, a failed frame does not reset the map (the caller may retry it).
+  void setAllowReset(bool allow) { allowReset_ = allow; }
 
  private:
   Frame makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic, double& extractMs);
@@ -122,7 +143,8 @@ class Tracking {
   std::vector<RelativePose> relative_;
   std::uint64_t resets_ = 0;
   std::uint64_t lostSince_ = 0;
-  std::optional<SE3> lastKnownPose_;  // RGB-D re-initialization starts the new map here
+  std::optional<SE3> lastKnownPose_;
+  bool allowReset_ = true;  // RGB-D re-initialization starts the new map here
   int maxFrames_ = 30, minFrames_ = 0;
 
   // monocular initialization state
