@@ -1,0 +1,86 @@
+// The paper's contribution end to end: a sudden onset of fast yaw with motion blur, where the
+// adaptive policy's retry through synthesized frames keeps tracking, and synthesized frames never
+// reach the trajectory.
+#include <gtest/gtest.h>
+
+#include "slam/interpolating_tracker.hpp"
+#include "slam_support.hpp"
+
+using namespace interpslam;
+using namespace interpslam::test;
+
+namespace {
+
+struct PolicyRun {
+  std::size_t tracked = 0, lost = 0, resets = 0, synthesized = 0, retried = 0;
+  Trajectory estimate;
+};
+
+PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy) {
+  Settings s = settingsFor(sc);
+  SystemOptions so;
+  so.rgbd = true;
+  so.sequential = true;
+  System sys(s, so);
+  InterpolationConfig ic;
+  ic.scheduler.policy = policy;
+  ic.interpolator = "flow";
+  InterpolatingTracker tracker(sys, ic, s.camera);
+  Trajectory gt = sc.groundTruth();
+  PolicyRun out;
+  for (int i = 0; i < sc.frames(); ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    RealFrameReport r = tracker.process(img.colour, img.depth, gt[i].timestamp);
+    out.tracked += r.result.tracked;
+    out.lost += r.result.state == TrackingState::Lost;
+    out.resets += r.result.reset;
+    out.synthesized += r.synthesizedTotal;
+    out.retried += r.retried;
+    for (const auto& f : r.syntheticResults) EXPECT_TRUE(f.synthetic);
+  }
+  sys.finish();
+  out.estimate = sys.trajectory();
+  return out;
+}
+
+}  // namespace
+
+TEST(InterpolationSlam, AdaptiveRetryCarriesTrackingThroughASuddenOnset) {
+  ScenarioOptions o;
+  o.frames = 70;  // slow start, sudden onset of 0.12 rad/frame at frame 40
+  o.width = 640;
+  o.height = 480;
+  o.rate = 0.12;
+  o.noiseSigma = 2.0;
+  o.blurSamples = 5;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::Spin, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+  EXPECT_EQ(off.synthesized, 0u);
+  EXPECT_GT(adaptive.synthesized, 0u);
+  EXPECT_GE(adaptive.tracked, static_cast<std::size_t>(0.99 * sc.frames()))
+      << "adaptive tracked " << adaptive.tracked << " of " << sc.frames() << " (off: " << off.tracked << ")";
+  EXPECT_EQ(adaptive.lost, 0u);
+  EXPECT_GE(adaptive.tracked, off.tracked);
+  // only real frames, in time order, in the trajectory
+  EXPECT_EQ(adaptive.estimate.size(), adaptive.tracked);
+  Trajectory gt = sc.groundTruth();
+  for (const auto& p : adaptive.estimate) {
+    bool real = false;
+    for (const auto& g : gt) real |= std::abs(g.timestamp - p.timestamp) < 1e-9;
+    EXPECT_TRUE(real) << p.timestamp;
+  }
+}
+
+TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
+  ScenarioOptions o;
+  o.frames = 60;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 3;
+  Scenario sc(ScenarioKind::SlowPan, o);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+  EXPECT_EQ(adaptive.tracked, 60u);
+  EXPECT_LE(adaptive.synthesized, 3u);
+}
