@@ -54,7 +54,8 @@ int runDemo(const DemoOptions& o) {
     AteResult ate;
   };
   std::vector<Row> rows;
-  const std::vector<std::string> policies = {"off"};
+  // the ORB-SLAM2-style baseline, then the paper's method with our adaptive scheduling
+  const std::vector<std::string> policies = {"off", "adaptive"};
   for (const std::string& policy : policies) {
     RunOptions ro;
     ro.dataset = seq;
@@ -63,6 +64,7 @@ int runDemo(const DemoOptions& o) {
     ro.sequential = true;
     ro.seed = o.seed;
     ro.quiet = o.quiet;
+    ro.policy = policy;
     std::printf("running SLAM (RGB-D, interpolation %s) ...\n", policy.c_str());
     std::fflush(stdout);
     RunSummary rs = runSequence(ro);
@@ -71,11 +73,14 @@ int runDemo(const DemoOptions& o) {
     writeSvgPlot(ro.out / "trajectory.svg", gt, ate, "spin, interpolation " + policy);
     rows.push_back({policy, rs, ate});
   }
-  std::printf("\n%-14s %10s %8s %8s %12s %12s %14s\n", "interpolation", "tracked", "lost", "resets", "ATE rmse",
-              "ATE max", "track ms (med)");
+  std::printf("\n%-14s %10s %6s %7s %12s %12s %12s %14s\n", "interpolation", "tracked", "lost", "resets", "ATE rmse",
+              "ATE max", "synthesized", "track ms (med)");
   for (const auto& r : rows)
-    std::printf("%-14s %6zu/%-3zu %8zu %8zu %10.4f m %10.4f m %14.1f\n", r.name.c_str(), r.run.tracked, r.run.frames,
-                r.run.lost, r.run.resets, r.ate.stats.rmse, r.ate.stats.max, r.run.trackingMs.median);
+    std::printf("%-14s %6zu/%-3zu %6zu %7zu %10.4f m %10.4f m %12zu %14.1f\n", r.name.c_str(), r.run.tracked,
+                r.run.frames, r.run.lost, r.run.resets, r.ate.stats.rmse, r.ate.stats.max, r.run.synthesizedFrames,
+                r.run.trackingMs.median);
+  std::printf("(off: the ORB-SLAM2 baseline; adaptive: frames synthesized by optical flow when the predicted\n"
+              " rotation exceeds beta = 0.03 rad/frame, and a failed frame retried through 1, 2, 4 of them)\n");
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-off/trajectory.txt\n",
               o.out.string().c_str(), (seq / "groundtruth.txt").string().c_str(), o.out.string().c_str());
