@@ -121,11 +121,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     else velocity_.reset();
     // outliers of the pose optimization are dropped before a keyframe is made from the frame:
     // kept (as ORB-SLAM2 does) they pull the keyframe off in its first local BA
-    for (int i = 0; i < current_.size(); ++i)
-      if (current_.outlier[i]) {
-        current_.points[i] = nullptr;
-        current_.outlier[i] = 0;
-      }
+    dropOutliers();
     if (needNewKeyFrame()) {
       std::unique_lock lock(map_.mutex());
       createNewKeyFrame();
@@ -328,12 +324,36 @@ bool Tracking::trackWithMotionModel(FrameResult& r) {
     if (matches[k] >= 0) current_.points[matches[k]] = c.points[k];
   r.matches = n;
   int inliers = optimizeCurrentPose();
+  dropOutliers();
+  return inliers >= 10;
+}
+
+void Tracking::dropOutliers() {
   for (int i = 0; i < current_.size(); ++i)
     if (current_.outlier[i]) {
       current_.points[i] = nullptr;
       current_.outlier[i] = 0;
     }
-  return inliers >= 10;
+}
+
+std::vector<cv::DMatch> Tracking::matchKeyFramePoints(const KeyFrame* kf, float nnRatio,
+                                                      std::vector<MapPoint*>& points) const {
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat descs;
+  points.clear();
+  for (int i = 0; i < kf->size(); ++i) {
+    MapPoint* mp = kf->points[i];
+    if (!mp || mp->bad) continue;
+    kps.push_back(kf->keysUn[i]);
+    descs.push_back(kf->descriptors.row(i));
+    points.push_back(mp);
+  }
+  if (points.size() < 15) return {};
+  BruteForceOptions bo;
+  bo.maxDistance = OrbMatcher::TH_LOW;
+  bo.nnRatio = nnRatio;
+  bo.checkOrientation = true;
+  return OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
 }
 
 bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
@@ -341,22 +361,8 @@ bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
   // descriptor against the whole frame (ratio and orientation tests), which needs no pose prior.
   KeyFrame* ref = referenceKF_;
   if (!ref) return false;
-  std::vector<cv::KeyPoint> kps;
-  cv::Mat descs;
   std::vector<MapPoint*> mps;
-  for (int i = 0; i < ref->size(); ++i) {
-    MapPoint* mp = ref->points[i];
-    if (!mp || mp->bad) continue;
-    kps.push_back(ref->keysUn[i]);
-    descs.push_back(ref->descriptors.row(i));
-    mps.push_back(mp);
-  }
-  if (mps.size() < 15) return false;
-  BruteForceOptions bo;
-  bo.maxDistance = OrbMatcher::TH_LOW;
-  bo.nnRatio = 0.7f;
-  bo.checkOrientation = true;
-  auto matches = OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
+  auto matches = matchKeyFramePoints(ref, 0.7f, mps);
   r.matches = static_cast<int>(matches.size());
   if (matches.size() < 15) return false;
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
@@ -364,11 +370,7 @@ bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
   for (const auto& m : matches) current_.points[m.trainIdx] = mps[m.queryIdx];
   current_.T_cw = last_.T_cw ? *last_.T_cw : ref->T_cw;
   int inliers = optimizeCurrentPose();
-  for (int i = 0; i < current_.size(); ++i)
-    if (current_.outlier[i]) {
-      current_.points[i] = nullptr;
-      current_.outlier[i] = 0;
-    }
+  dropOutliers();
   return inliers >= 10;
 }
 
@@ -389,22 +391,8 @@ bool Tracking::relocalize(FrameResult& r) {
 
   const PinholeCamera& cam = rig_.camera;
   for (KeyFrame* kf : candidates) {
-    std::vector<cv::KeyPoint> kps;
-    cv::Mat descs;
     std::vector<MapPoint*> mps;
-    for (int i = 0; i < kf->size(); ++i) {
-      MapPoint* mp = kf->points[i];
-      if (!mp || mp->bad) continue;
-      kps.push_back(kf->keysUn[i]);
-      descs.push_back(kf->descriptors.row(i));
-      mps.push_back(mp);
-    }
-    if (mps.size() < 15) continue;
-    BruteForceOptions bo;
-    bo.maxDistance = OrbMatcher::TH_LOW;
-    bo.nnRatio = 0.75f;
-    bo.checkOrientation = true;
-    auto matches = OrbMatcher::matchBruteForce(kps, descs, current_.keysUn, current_.descriptors, bo);
+    auto matches = matchKeyFramePoints(kf, 0.75f, mps);
     if (matches.size() < 15) continue;
     std::vector<Eigen::Vector3d> obj;
     std::vector<Eigen::Vector2d> img;
@@ -424,11 +412,7 @@ bool Tracking::relocalize(FrameResult& r) {
       if (pnp.inliers[k]) current_.points[matches[k].trainIdx] = mps[matches[k].queryIdx];
     int good = optimizeCurrentPose();
     if (good < 10) continue;
-    for (int i = 0; i < current_.size(); ++i)
-      if (current_.outlier[i]) {
-        current_.points[i] = nullptr;
-        current_.outlier[i] = 0;
-      }
+    dropOutliers();
     r.matches = good;
     referenceKF_ = kf;
     lastRelocFrameId_ = current_.id;

@@ -115,7 +115,11 @@ class Tracking {
   bool trackLocalMap(FrameResult& r);
   void updateLocalMap();
   int searchLocalPoints();
-  int optimizeCurrentPose();  // returns inliers; drops outliers' associations
+  int optimizeCurrentPose();  // returns inliers; marks outliers
+  void dropOutliers();        // forgets the associations marked as outliers
+  // Descriptor matches (ratio + orientation tests) of a keyframe's map points against the current
+  // frame; points[m.queryIdx] is the map point of match m. Empty with fewer than 15 points.
+  std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame* kf, float nnRatio, std::vector<MapPoint*>& points) const;
   bool needNewKeyFrame() const;
   void createNewKeyFrame();
   void reset();
