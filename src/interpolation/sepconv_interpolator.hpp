@@ -14,8 +14,11 @@
 // first warped by rotation-only homographies into the view rotated t of the way,
 // H_t0 = K R_t0 K^-1 with R_t0 = exp(t log R_10) and H_t1 = K R_t0 R_10^T K^-1; pixels a warp leaves
 // without source take the other warped frame's; the network then only has to bridge the residual
-// (parallax, hint error). Without a hint the network sees the raw pair (fine up to ~K/2 px from the
-// middle, blur beyond: use the flow interpolator there, or pass the hint).
+// (parallax, hint error). Without a hint the network sees the raw pair: at most ~K/2 px of motion
+// to the middle can be bridged, beyond that the result is a blur (use the flow interpolator there,
+// or pass the hint). Measured (tools/README.md): the pre-alignment is worth +10..14 dB on fast
+// synthetic rotation; the shipped network, trained for 30 CPU-minutes only, is no better than a
+// cross-fade of the same (aligned) inputs yet.
 //
 // Time t: the network synthesizes the middle of its two inputs; t enters through the
 // pre-alignment (the t-view). Without a hint, t is ignored (the midpoint is returned).
