@@ -1,7 +1,8 @@
-// interpslam demo: renders the embedded synthetic rotating sequence (the `spin` scenario: a
-// handheld RGB-D camera in a textured room with bursts of fast yaw, sudden and ramped onsets,
-// motion blur and noise), runs SLAM on it and prints the evaluation against the exact ground
-// truth. Everything it needs is generated here: no download, no dataset.
+// interpslam demo: renders the embedded synthetic rotating sequence (by default `pioneer`: an RGB-D
+// robot camera in a textured room that turns on the spot at 0.10 rad/frame with abrupt starts and
+// stops, with motion blur and noise; `--scenario spin` for the handheld bursts), runs SLAM on it
+// without and with interpolation and prints the evaluation against the exact ground truth.
+// Everything it needs is generated here: no download, no dataset.
 #include <cstdio>
 
 #include "commands.hpp"
@@ -18,30 +19,34 @@ namespace {
 
 struct DemoOptions {
   std::filesystem::path out = "build/demo";
-  int frames = 240;
+  std::string scenario = "pioneer";
+  int frames = 0;  // 0: the scenario's default
   std::uint64_t seed = 1;
-  double rate = 0.12;
+  double rate = 0.0;  // 0: the scenario's default
   bool quiet = false;
 };
 
 int runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
-  if (o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
-  fs::path seq = o.out / "spin";
+  if (o.frames != 0 && o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
+  const ScenarioKind kind = parseScenarioKind(o.scenario);
+  if (kind != ScenarioKind::Pioneer && kind != ScenarioKind::Spin)
+    throw Error("--scenario: the demo runs pioneer or spin (RGB-D rotating sequences)");
+  fs::path seq = o.out / o.scenario;
   ScenarioOptions so;
   so.frames = o.frames;
   so.seed = o.seed;
   so.rate = o.rate;
-  so.noiseSigma = 2.0;
-  so.blurSamples = 5;
-  Scenario scenario(ScenarioKind::Spin, so);
-  std::printf("interpslam demo: rendering the synthetic rotating sequence 'spin' (%d frames, 640x480, "
-              "bursts of %.2f rad/frame yaw, motion blur, noise) into %s\n",
-              o.frames, o.rate, seq.string().c_str());
+  so.noiseSigma = kind == ScenarioKind::Pioneer ? 1.0 : 2.0;
+  so.blurSamples = kind == ScenarioKind::Pioneer ? 3 : 5;
+  Scenario scenario(kind, so);
+  std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (%d frames, 640x480, "
+              "turns at %.2f rad/frame, motion blur, noise) into %s\n",
+              o.scenario.c_str(), scenario.frames(), scenario.rate(), seq.string().c_str());
   std::fflush(stdout);
   SequenceSummary sum;
   {
-    Progress progress("render", static_cast<std::size_t>(o.frames), o.quiet);
+    Progress progress("render", static_cast<std::size_t>(scenario.frames()), o.quiet);
     sum = writeSequence(scenario, seq, SequenceLayout::Tum, [&](int done, int) { progress.update(done); });
   }
   std::printf("  rendered at %.1f frames/s; path %.2f m, max rotation %.3f rad/frame\n\n", sum.renderFps,
@@ -70,7 +75,7 @@ int runDemo(const DemoOptions& o) {
     RunSummary rs = runSequence(ro);
     Trajectory est = readTumTrajectory(rs.trajectoryFile);
     AteResult ate = computeAte(gt, est, AlignMode::Se3);
-    writeSvgPlot(ro.out / "trajectory.svg", gt, ate, "spin, interpolation " + policy);
+    writeSvgPlot(ro.out / "trajectory.svg", gt, ate, o.scenario + ", interpolation " + policy);
     rows.push_back({policy, rs, ate});
   }
   std::printf("\n%-14s %10s %6s %7s %12s %12s %12s %14s\n", "interpolation", "tracked", "lost", "resets", "ATE rmse",
@@ -93,9 +98,10 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   auto* app = root.add_subcommand("demo", "Render the embedded synthetic rotating sequence, run SLAM on it, evaluate");
   auto o = std::make_shared<DemoOptions>();
   app->add_option("--out", o->out, "Output folder (default build/demo)");
-  app->add_option("--frames", o->frames, "Frames to render (default 240)");
+  app->add_option("--scenario", o->scenario, "pioneer (default) or spin");
+  app->add_option("--frames", o->frames, "Frames to render (default: the scenario's)");
   app->add_option("--seed", o->seed, "Scene and noise seed (default 1)");
-  app->add_option("--rate", o->rate, "Peak yaw rate of the fast bursts, rad/frame (default 0.12)");
+  app->add_option("--rate", o->rate, "Peak yaw rate of the turns, rad/frame (default: the scenario's, 0.10)");
   app->add_flag("--quiet", o->quiet, "No progress lines");
   cmds.push_back({app, [o] { return runDemo(*o); }});
 }
