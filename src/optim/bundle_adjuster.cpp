@@ -41,7 +41,8 @@ BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf,
     const auto& o = p.observations[i];
     double w = std::sqrt(o.invSigma2);
     if (o.ur >= 0)
-      costs[i] = std::make_unique<ReprojectionCost<3, true>>(Eigen::Vector3d(o.uv.x(), o.uv.y(), o.ur), w, &cam, bf);
+      costs[i] = std::make_unique<ReprojectionCost<3, true>>(Eigen::Vector3d(o.uv.x(), o.uv.y(), o.ur), w, &cam, bf,
+                                                                opt.disparityWeight);
     else
       costs[i] = std::make_unique<ReprojectionCost<2, true>>(Eigen::Vector3d(o.uv.x(), o.uv.y(), 0), w, &cam, bf);
   }

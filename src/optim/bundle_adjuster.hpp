@@ -37,6 +37,16 @@ struct BundleOptions {
   double chi2Stereo = 7.815;
   int threads = 1;
   int denseSchurMaxPoses = 60;  // DENSE_SCHUR up to this many cameras, SPARSE_SCHUR above
+  // Observations with ur >= 0 are optimized as (u, v, disparity u - ur) rather than ORB-SLAM2's
+  // (u, v, ur): for RGB-D, ur = u - bf/depth is derived from u, so treating u and ur as independent
+  // counts the keypoint's u error twice and gives the depth only half a pixel-weight, which leaves
+  // the rotation/lateral-translation ambiguity nearly flat and let local BA pull new keyframes off
+  // their (better) tracked poses. The disparity row's square-root information is disparityWeight
+  // times the keypoint's. Measured ATE, local BA off / (u,v,ur) / 1 / 2 / 3: spin 150 frames
+  // 10.4 / 18.0 / 10.3 / 9.2 / 9.1 mm, slow-pan 150 frames 2.16 / 3.26 / 2.20 / 1.95 / 1.88 mm,
+  // 7scenes-a 60.2 / 66.2 / 62.6 / 60.3 / 61.3 mm; 30 (near-exact depth) is best on the perfect
+  // synthetic depth but 107 mm on 7scenes-a. The chi-square outlier tests keep ORB-SLAM2's form.
+  double disparityWeight = 2.0;
 };
 
 struct BundleResult {

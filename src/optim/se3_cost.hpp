@@ -122,11 +122,18 @@ class ReprojectionCost<N, false> : public ceres::SizedCostFunction<N, 7> {
   double bf_;
 };
 
+// With kPointVariable (bundle adjustment) and N = 3 the third row is the disparity u - ur = bf / z
+// (an RGB-D virtual right coordinate is derived from u and the depth, so u and ur are not
+// independent: the independent measurements are the keypoint and the depth); its square-root
+// information is disparityWeight times the keypoint's. See ReprojectionCost<N, true> below.
 template <int N>
 class ReprojectionCost<N, true> : public ceres::SizedCostFunction<N, 7, 3> {
  public:
-  ReprojectionCost(const Eigen::Vector3d& obs, double sqrtInfo, const PinholeCamera* cam, double bf)
-      : obs_(obs), w_(sqrtInfo), cam_(cam), bf_(bf) {}
+  ReprojectionCost(const Eigen::Vector3d& obs, double sqrtInfo, const PinholeCamera* cam, double bf,
+                   double disparityWeight = 1.0)
+      : obs_(obs), w_(sqrtInfo), cam_(cam), bf_(bf), dw_(disparityWeight) {
+    if constexpr (N == 3) obs_[2] = dw_ * (obs[0] - obs[2]);  // observed disparity, weighted
+  }
   bool Evaluate(double const* const* params, double* residuals, double** jac) const override {
     const double* p = params[0];
     Eigen::Quaterniond q(p[3], p[0], p[1], p[2]);
@@ -134,6 +141,10 @@ class ReprojectionCost<N, true> : public ceres::SizedCostFunction<N, 7, 3> {
     Eigen::Vector3d Xc = q * Xw + Eigen::Vector3d(p[4], p[5], p[6]);
     if (Xc.z() <= 1e-6) Xc.z() = 1e-6;
     Projection pr = project(Xc, *cam_, bf_);
+    if constexpr (N == 3) {  // third row: weighted disparity bf / z instead of ur
+      pr.ur = dw_ * bf_ / Xc.z();
+      pr.dXc.row(2) << 0, 0, -dw_ * bf_ / (Xc.z() * Xc.z());
+    }
     double pred[3] = {pr.u, pr.v, pr.ur};
     for (int i = 0; i < N; ++i) residuals[i] = w_ * (obs_[i] - pred[i]);
     if (jac) {
@@ -158,7 +169,7 @@ class ReprojectionCost<N, true> : public ceres::SizedCostFunction<N, 7, 3> {
   Eigen::Vector3d obs_;
   double w_;
   const PinholeCamera* cam_;
-  double bf_;
+  double bf_, dw_;
 };
 
 // Whitened squared error (chi2) of an observation at the given pose/point.
