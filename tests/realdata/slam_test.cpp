@@ -1,7 +1,7 @@
 // The SLAM system on the real sequences in ../shared/data, against ORB-SLAM2's numbers measured on
 // a machine like ours (../shared/data/README.md: 7scenes-a RGB-D 500/500 tracked, ATE 0.067 m;
 // monocular keyframe ATE 0.035 m). The bounds are regression guards a little above those numbers;
-// the README states the measured values side by side.
+// the README states the measured values side by side (RGB-D is held to ORB-SLAM2's number).
 #include <gtest/gtest.h>
 
 #include "eval/ate.hpp"
@@ -59,7 +59,7 @@ TEST(RealDataSlam, SevenScenesRgbdTracksEveryFrame) {
   EXPECT_EQ(r.tracked, r.frames);
   AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Se3);
   EXPECT_EQ(ate.stats.count, 500u);
-  EXPECT_LT(ate.stats.rmse, 0.075) << "ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.067 m)";
+  EXPECT_LT(ate.stats.rmse, 0.067) << "ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.067 m)";
 }
 
 TEST(RealDataSlam, SevenScenesMonocularInitializesAndTracks) {
@@ -70,7 +70,7 @@ TEST(RealDataSlam, SevenScenesMonocularInitializesAndTracks) {
   EXPECT_LE(*r.first, 60u);
   EXPECT_GE(r.tracked, 0.85 * r.frames);
   AteResult ate = computeAte(r.groundTruth, r.keyFrames, AlignMode::Sim3);
-  EXPECT_LT(ate.stats.rmse, 0.045) << "keyframe ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.035 m)";
+  EXPECT_LT(ate.stats.rmse, 0.040) << "keyframe ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.035 m)";
 }
 
 TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
