@@ -26,17 +26,10 @@ const std::vector<std::string>& interpolatorNames() {
   return names;
 }
 
-std::unique_ptr<Interpolator> makeInterpolator(const std::string& name, [[maybe_unused]] const InterpolatorOptions& options) {
+std::unique_ptr<Interpolator> makeInterpolator(const std::string& name, const InterpolatorOptions& options) {
   if (name == "blend") return std::make_unique<BlendInterpolator>();
   if (name == "flow") return std::make_unique<FlowInterpolator>();  // threads: the TBB / OpenCV defaults
-  if (name == "sepconv") {
-#if INTERPSLAM_SEPCONV_IMPLEMENTED
-    return makeSepconvInterpolator(options);
-#else
-    throw Error("sepconv: interpolator not available in this build (src/interpolation/sepconv_interpolator.cpp "
-                "is not implemented yet); use --interpolator flow or blend");
-#endif
-  }
+  if (name == "sepconv") return makeSepconvInterpolator(options);
   throw Error("unknown interpolator '" + name + "' (expected blend, flow or sepconv)");
 }
 

@@ -38,10 +38,6 @@
 
 #include "interpolation/interpolator.hpp"
 
-#ifndef INTERPSLAM_SEPCONV_IMPLEMENTED
-#define INTERPSLAM_SEPCONV_IMPLEMENTED 1
-#endif
-
 namespace interpslam {
 
 // The network plus our separable convolution on float frames (the part the unit test compares
