@@ -202,26 +202,18 @@ bool Tracking::initializeMonocular(FrameResult& r) {
   for (const auto& k : initFrame_->keysUn) ref.push_back(k.pt);
   for (const auto& k : current_.keysUn) cur.push_back(k.pt);
   std::vector<TwoViewMatch> m;
-  std::vector<int> matchList;
   for (int i = 0; i < static_cast<int>(matches12.size()); ++i)
     if (matches12[i] >= 0) m.emplace_back(i, matches12[i]);
   TwoViewParams params;
   params.seed = options_.seed + static_cast<std::uint64_t>(initAttempts_++);
   TwoViewResult tv = initializeTwoView(ref, cur, m, rig_.camera, params);
   if (!tv.success) return false;
-  std::vector<int> curIndex(m.size());
-  for (std::size_t k = 0; k < m.size(); ++k) curIndex[k] = m[k].second;
-  std::vector<Eigen::Vector3d> pts = tv.points;
-  std::vector<bool> good = tv.triangulated;
-  // keep the reference indices next to the current ones
-  std::vector<int> refIndex(m.size());
-  for (std::size_t k = 0; k < m.size(); ++k) refIndex[k] = m[k].first;
-  initRefIndex_ = refIndex;
-  return createInitialMonocularMap(pts, curIndex, good, tv.T_cur_ref);
+  return createInitialMonocularMap(tv.points, m, tv.triangulated, tv.T_cur_ref);
 }
 
-bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& curIndex,
-                                         const std::vector<bool>& good, const SE3& T_cur_ref) {
+bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points,
+                                         const std::vector<std::pair<int, int>>& matches, const std::vector<bool>& good,
+                                         const SE3& T_cur_ref) {
   std::unique_lock lock(map_.mutex());
   initFrame_->T_cw = SE3();
   current_.T_cw = T_cur_ref;
@@ -229,7 +221,7 @@ bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& poi
   KeyFrame* kfCur = map_.createKeyFrame(current_);
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (!good[k]) continue;
-    int i = initRefIndex_[k], j = curIndex[k];
+    const auto [i, j] = matches[k];
     MapPoint* mp = map_.createMapPoint(points[k], kfCur);
     kfIni->addPoint(mp, i);
     kfCur->addPoint(mp, j);

@@ -106,8 +106,10 @@ class Tracking {
   Frame makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic, double& extractMs);
   bool initializeRgbd(FrameResult& r);
   bool initializeMonocular(FrameResult& r);
-  bool createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& matches,
-                                 const std::vector<bool>& good, const SE3& T_cur_ref);
+  // points[k] (reference camera frame) of matches[k] = (reference keypoint, current keypoint), where good[k]
+  bool createInitialMonocularMap(const std::vector<Eigen::Vector3d>& points,
+                                 const std::vector<std::pair<int, int>>& matches, const std::vector<bool>& good,
+                                 const SE3& T_cur_ref);
   void checkReplacedInLastFrame();
   bool trackWithMotionModel(FrameResult& r);
   bool trackReferenceKeyFrame(FrameResult& r);
@@ -155,7 +157,6 @@ class Tracking {
   std::unique_ptr<Frame> initFrame_;
   std::vector<cv::Point2f> initPrevMatched_;
   int initAttempts_ = 0;
-  std::vector<int> initRefIndex_;
 };
 
 }  // namespace interpslam
