@@ -22,7 +22,7 @@ static void BM_PoseOptimization(benchmark::State& state) {
     Eigen::Vector2d uv = cam.project(Xc);
     if (!cam.inImage(uv)) continue;
     PoseObservation o{truth.inverse() * Xc, uv + Eigen::Vector2d(N(rng), N(rng)),
-                      stereo ? uv.x() - 40 / Xc.z() : -1.0, 1.0};
+                      stereo ? uv.x() - 40 / Xc.z() : kNoRightCoordinate, 1.0};
     if (obs.size() % 10 == 0) o.uv.x() += 30;
     obs.push_back(o);
   }

@@ -37,7 +37,7 @@ Frame::Frame(std::uint64_t id_, double timestamp_, bool synthetic_, OrbFeatures 
       keysUn(std::move(f.keypointsUn)),
       descriptors(std::move(f.descriptors)) {
   const int n = static_cast<int>(keysUn.size());
-  uRight.assign(n, -1.0f);
+  uRight.assign(n, kNoRightCoordinate);
   depth.assign(n, -1.0f);
   if (!depthImage.empty()) {
     for (int i = 0; i < n; ++i) {

@@ -13,6 +13,7 @@
 #include "features/orb_extractor.hpp"
 #include "features/orb_matcher.hpp"
 #include "geometry/pinhole_camera.hpp"
+#include "geometry/right_coordinate.hpp"
 #include "geometry/se3.hpp"
 
 namespace interpslam {
@@ -56,7 +57,7 @@ class Frame {
   std::vector<cv::KeyPoint> keys;    // raw
   std::vector<cv::KeyPoint> keysUn;  // undistorted
   cv::Mat descriptors;               // N x 32
-  std::vector<float> uRight;         // -1 where no depth
+  std::vector<float> uRight;         // kNoRightCoordinate where no depth
   std::vector<float> depth;          // -1 where no depth
   FeatureGrid grid;
   std::vector<MapPoint*> points;     // associated map point per keypoint (nullptr: none)

@@ -13,13 +13,13 @@ MapPoint::MapPoint(std::uint64_t id_, const Eigen::Vector3d& Xw, KeyFrame* ref)
 void MapPoint::addObservation(KeyFrame* kf, int index) {
   if (observations.count(kf)) return;
   observations[kf] = index;
-  numObservations += (kf->uRight[index] >= 0) ? 2 : 1;
+  numObservations += hasRightCoordinate(kf->uRight[index]) ? 2 : 1;
 }
 
 bool MapPoint::eraseObservation(KeyFrame* kf) {
   auto it = observations.find(kf);
   if (it == observations.end()) return false;
-  numObservations -= (kf->uRight[it->second] >= 0) ? 2 : 1;
+  numObservations -= hasRightCoordinate(kf->uRight[it->second]) ? 2 : 1;
   observations.erase(it);
   if (reference == kf) reference = observations.empty() ? nullptr : observations.begin()->first;
   if (numObservations <= 2) {

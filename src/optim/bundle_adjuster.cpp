@@ -18,7 +18,7 @@ void classify(const BundleProblem& p, const PinholeCamera& cam, double bf, const
     const auto& o = p.observations[i];
     bool behind = false;
     double chi2 = optim::reprojectionChi2(p.poses[o.pose], p.points[o.point], o.uv, o.ur, o.invSigma2, cam, bf, &behind);
-    double th = o.ur >= 0 ? opt.chi2Stereo : opt.chi2Mono;
+    double th = hasRightCoordinate(o.ur) ? opt.chi2Stereo : opt.chi2Mono;
     outlier[i] = (behind || chi2 > th) ? 1 : 0;
   }
 }
@@ -40,7 +40,7 @@ BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf,
   for (std::size_t i = 0; i < p.observations.size(); ++i) {
     const auto& o = p.observations[i];
     double w = std::sqrt(o.invSigma2);
-    if (o.ur >= 0)
+    if (hasRightCoordinate(o.ur))
       costs[i] = std::make_unique<ReprojectionCost<3, true>>(Eigen::Vector3d(o.uv.x(), o.uv.y(), o.ur), w, &cam, bf,
                                                                 opt.disparityWeight);
     else
@@ -73,7 +73,7 @@ BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf,
         ordering->AddElementToGroup(pt, 0);
         pointUsed[o.point] = 1;
       }
-      ceres::LossFunction* loss = robust ? (o.ur >= 0 ? static_cast<ceres::LossFunction*>(&hStereo) : &hMono) : nullptr;
+      ceres::LossFunction* loss = robust ? (hasRightCoordinate(o.ur) ? static_cast<ceres::LossFunction*>(&hStereo) : &hMono) : nullptr;
       problem.AddResidualBlock(costs[i].get(), loss, pose, pt);
       ++used;
     }

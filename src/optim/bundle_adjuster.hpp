@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "geometry/pinhole_camera.hpp"
+#include "geometry/right_coordinate.hpp"
 #include "geometry/se3.hpp"
 
 namespace interpslam {
@@ -17,7 +18,7 @@ struct BundleObservation {
   int pose = 0;            // index into BundleProblem::poses
   int point = 0;           // index into BundleProblem::points
   Eigen::Vector2d uv;      // undistorted keypoint
-  double ur = -1.0;        // virtual right u (RGB-D/stereo), < 0 for monocular
+  double ur = kNoRightCoordinate;  // virtual right u (RGB-D/stereo); kNoRightCoordinate: monocular
   double invSigma2 = 1.0;
 };
 
@@ -37,7 +38,7 @@ struct BundleOptions {
   double chi2Stereo = 7.815;
   int threads = 1;
   int denseSchurMaxPoses = 60;  // DENSE_SCHUR up to this many cameras, SPARSE_SCHUR above
-  // Observations with ur >= 0 are optimized as (u, v, disparity u - ur) rather than ORB-SLAM2's
+  // Observations with a right coordinate are optimized as (u, v, disparity u - ur) rather than ORB-SLAM2's
   // (u, v, ur): for RGB-D, ur = u - bf/depth is derived from u, so treating u and ur as independent
   // counts the keypoint's u error twice and gives the depth only half a pixel-weight, which leaves
   // the rotation/lateral-translation ambiguity nearly flat and let local BA pull new keyframes off

@@ -26,7 +26,7 @@ PoseOptimizationResult optimizePose(const SE3& initial, const std::vector<PoseOb
   for (std::size_t i = 0; i < obs.size(); ++i) {
     const auto& o = obs[i];
     double w = std::sqrt(o.invSigma2);
-    if (o.ur >= 0)
+    if (hasRightCoordinate(o.ur))
       costs[i] = std::make_unique<ReprojectionCost<3, false>>(o.Xw, Eigen::Vector3d(o.uv.x(), o.uv.y(), o.ur), w,
                                                               &cam, bf);
     else
@@ -54,7 +54,7 @@ PoseOptimizationResult optimizePose(const SE3& initial, const std::vector<PoseOb
     int used = 0;
     for (std::size_t i = 0; i < obs.size(); ++i) {
       if (!inl[i]) continue;
-      ceres::LossFunction* loss = robust ? (obs[i].ur >= 0 ? static_cast<ceres::LossFunction*>(&hStereo) : &hMono)
+      ceres::LossFunction* loss = robust ? (hasRightCoordinate(obs[i].ur) ? static_cast<ceres::LossFunction*>(&hStereo) : &hMono)
                                          : nullptr;
       problem.AddResidualBlock(costs[i].get(), loss, pose);
       ++used;
@@ -69,7 +69,7 @@ PoseOptimizationResult optimizePose(const SE3& initial, const std::vector<PoseOb
       const auto& o = obs[i];
       bool behind = false;
       double chi2 = optim::reprojectionChi2(T, o.Xw, o.uv, o.ur, o.invSigma2, cam, bf, &behind);
-      double th = o.ur >= 0 ? opt.chi2Stereo : opt.chi2Mono;
+      double th = hasRightCoordinate(o.ur) ? opt.chi2Stereo : opt.chi2Mono;
       inl[i] = (!behind && chi2 <= th) ? 1 : 0;
       nBad += !inl[i];
     }

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "geometry/pinhole_camera.hpp"
+#include "geometry/right_coordinate.hpp"
 #include "geometry/se3.hpp"
 
 namespace interpslam {
@@ -15,7 +16,7 @@ namespace interpslam {
 struct PoseObservation {
   Eigen::Vector3d Xw;      // map point, world frame
   Eigen::Vector2d uv;      // undistorted keypoint (pixels)
-  double ur = -1.0;        // virtual right-image u (RGB-D/stereo); < 0: monocular observation
+  double ur = kNoRightCoordinate;  // virtual right-image u (RGB-D/stereo); kNoRightCoordinate: monocular
   double invSigma2 = 1.0;  // 1 / sigma^2 of the keypoint's pyramid level
 };
 

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "geometry/pinhole_camera.hpp"
+#include "geometry/right_coordinate.hpp"
 #include "geometry/se3.hpp"
 
 namespace interpslam::optim {
@@ -181,7 +182,7 @@ inline double reprojectionChi2(const SE3& T_cw, const Eigen::Vector3d& Xw, const
   Projection pr = project(Xc, cam, bf);
   double du = uv.x() - pr.u, dv = uv.y() - pr.v;
   double e = du * du + dv * dv;
-  if (ur >= 0) {
+  if (hasRightCoordinate(ur)) {
     double dr = ur - pr.ur;
     e += dr * dr;
   }

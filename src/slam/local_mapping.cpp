@@ -264,7 +264,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (kf2->points[j]) continue;
       const cv::KeyPoint& k2 = kf2->keysUn[j];
       const double dx = ex - k2.pt.x, dy = ey - k2.pt.y;
-      const bool nearEpipole = kf2->uRight[j] < 0 && dx * dx + dy * dy < 100.0 * sc.scale[k2.octave];
+      const bool nearEpipole = !hasRightCoordinate(kf2->uRight[j]) && dx * dx + dy * dy < 100.0 * sc.scale[k2.octave];
       free2.push_back({k2.pt.x, k2.pt.y, static_cast<float>(3.84 * sc.sigma2[k2.octave]), j, nearEpipole});
     }
     std::vector<int> match12(kf->size(), -1);
@@ -273,7 +273,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
     for (int i = 0; i < kf->size(); ++i) {
       if (kf->points[i]) continue;
       const cv::KeyPoint& k1 = kf->keysUn[i];
-      const bool stereo1 = kf->uRight[i] >= 0;
+      const bool stereo1 = hasRightCoordinate(kf->uRight[i]);
       const uint8_t* d1 = kf->descriptors.ptr<uint8_t>(i);
       const Eigen::Vector3d l = Eigen::Vector3d(k1.pt.x, k1.pt.y, 1.0).transpose() * F12;  // line in image 2
       const double lnorm2 = l.x() * l.x() + l.y() * l.y();
@@ -308,7 +308,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       const cv::KeyPoint& k1 = kf->keysUn[i];
       const cv::KeyPoint& k2 = kf2->keysUn[j];
       const float ur1 = kf->uRight[i], ur2 = kf2->uRight[j];
-      const bool stereo1 = ur1 >= 0, stereo2 = ur2 >= 0;
+      const bool stereo1 = hasRightCoordinate(ur1), stereo2 = hasRightCoordinate(ur2);
       const Eigen::Vector3d xn1 = Kinv * Eigen::Vector3d(k1.pt.x, k1.pt.y, 1.0);
       const Eigen::Vector3d xn2 = Kinv * Eigen::Vector3d(k2.pt.x, k2.pt.y, 1.0);
       const Eigen::Vector3d ray1 = T1.R.transpose() * xn1, ray2 = T2.R.transpose() * xn2;
@@ -334,7 +334,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
         const double u = cam.fx * Xc.x() / Xc.z() + cam.cx, v = cam.fy * Xc.y() / Xc.z() + cam.cy;
         const double du = u - k.pt.x, dv = v - k.pt.y;
         const double s2 = sc.sigma2[k.octave];
-        if (ur < 0) return du * du + dv * dv <= 5.991 * s2;
+        if (!hasRightCoordinate(ur)) return du * du + dv * dv <= 5.991 * s2;
         const double dr = (u - kf->rig->bf / Xc.z()) - ur;
         return du * du + dv * dv + dr * dr <= 7.8 * s2;
       };
@@ -387,7 +387,7 @@ int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, f
       const double du = u - k.pt.x, dv = v - k.pt.y;
       double e2 = du * du + dv * dv;
       double chi = 5.99;
-      if (target->uRight[idx] >= 0) {
+      if (hasRightCoordinate(target->uRight[idx])) {
         const double dr = ur - target->uRight[idx];
         e2 += dr * dr;
         chi = 7.8;

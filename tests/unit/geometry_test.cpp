@@ -77,3 +77,12 @@ TEST(PinholeCamera, UndistortInvertsDistortion) {
   EXPECT_NEAR(und[0].x, cam.fx * x + cam.cx, 0.05);
   EXPECT_NEAR(und[0].y, cam.fy * y + cam.cy, 0.05);
 }
+
+#include "geometry/right_coordinate.hpp"
+
+TEST(RightCoordinate, NegativeValuesAreValidOnlyTheSentinelMeansNoDepth) {
+  // a close point near the left border: u = 10 px, bf / z = 40 / 1 = 40 px -> u_r = -30 px
+  EXPECT_TRUE(hasRightCoordinate(10.0 - 40.0 / 1.0));
+  EXPECT_TRUE(hasRightCoordinate(0.0));
+  EXPECT_FALSE(hasRightCoordinate(kNoRightCoordinate));
+}

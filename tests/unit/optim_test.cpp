@@ -33,7 +33,7 @@ std::vector<PoseObservation> makeObservations(const SE3& T_cw, int n, bool stere
     PoseObservation o;
     o.Xw = T_wc * Xc;
     o.uv = uv + Eigen::Vector2d(N(rng), N(rng));
-    o.ur = stereo ? uv.x() - bf / Xc.z() + N(rng) : -1;
+    o.ur = stereo ? uv.x() - bf / Xc.z() + N(rng) : kNoRightCoordinate;
     if (static_cast<int>(obs.size()) < outliers) o.uv += Eigen::Vector2d(40 + 30 * U(rng), -35);
     obs.push_back(o);
   }
@@ -57,6 +57,30 @@ TEST(PoseOptimizer, RecoversPerturbedPoseMonoAndStereoWithOutliers) {
     EXPECT_LT(flaggedInliers, 20) << stereo;  // ~5% of good points exceed the 95% chi2 gate
     EXPECT_EQ(r.inliers, 300 - flaggedOutliers - flaggedInliers);
   }
+}
+
+TEST(PoseOptimizer, NegativeRightCoordinatesAreStereoObservations) {
+  // points close to the camera at the left border have u - bf/z < 0: they must still be stereo
+  PinholeCamera cam = camera();
+  const double bf = 200;  // a wide baseline makes many right coordinates negative
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  SE3 truth(expSO3({0.02, 0.05, 0}), {0.1, 0, 0.2});
+  std::vector<PoseObservation> obs;
+  int negative = 0;
+  while (obs.size() < 200) {
+    Eigen::Vector3d Xc(U(rng) * 1.5, U(rng), 1.5 + 0.5 * U(rng));
+    Eigen::Vector2d uv = cam.project(Xc);
+    if (!cam.inImage(uv)) continue;
+    PoseObservation o{truth.inverse() * Xc, uv, uv.x() - bf / Xc.z(), 1.0};
+    negative += o.ur < 0;
+    obs.push_back(o);
+  }
+  ASSERT_GT(negative, 20);
+  SE3 init = SE3(expSO3({0.01, 0, 0}), {0.02, 0, 0}) * truth;
+  auto r = optimizePose(init, obs, cam, bf, {});
+  EXPECT_EQ(r.inliers, 200);
+  EXPECT_LT((r.T_cw.inverse().t - truth.inverse().t).norm(), 1e-6);
 }
 
 TEST(PoseOptimizer, TooFewObservationsReturnsInitialPose) {
@@ -86,7 +110,7 @@ TEST(BundleAdjuster, ReducesErrorWithFixedGaugeAndFlagsOutliers) {
   for (int k = 0; k < 5; ++k)
     for (int i = 0; i < 200; ++i) {
       Eigen::Vector3d Xc = truthPoses[k] * truthPts[i];
-      BundleObservation o{k, i, cam.project(Xc) + Eigen::Vector2d(N(rng), N(rng)) * 0.5, -1, 1.0};
+      BundleObservation o{k, i, cam.project(Xc) + Eigen::Vector2d(N(rng), N(rng)) * 0.5, kNoRightCoordinate, 1.0};
       if (k == 3 && i < 10) {
         o.uv += Eigen::Vector2d(25, 25);
         ++badObs;
