@@ -90,3 +90,8 @@ if(INTERPSLAM_BENCH)
     add_subdirectory(bench)
   endif()
 endif()
+
+# Developers' local experiments (not in the repository): scratch/CMakeLists.txt, if present.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scratch/CMakeLists.txt)
+  add_subdirectory(scratch)
+endif()

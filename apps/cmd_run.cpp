@@ -18,6 +18,8 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--seed", o->seed, "Seed for RANSAC (default 0)");
   app->add_option("--out", o->out, "Output folder (trajectory.txt, keyframes.txt, stats.json)")->required();
   app->add_option("--max-frames", *maxFrames, "Stop after N frames");
+  auto stride = std::make_shared<long>(1);
+  app->add_option("--stride", *stride, "Use every N-th frame (faster motion per frame; default 1)");
   app->add_flag("--quiet", o->quiet, "No progress line");
   auto policy = std::make_shared<std::string>(), interp = std::make_shared<std::string>();
   auto beta = std::make_shared<double>(-1), betaPs = std::make_shared<double>(-1);
@@ -30,7 +32,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
-  cmds.push_back({app, [o, format, maxFrames, policy, interp, beta, betaPs, maxInterp, allowKf] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf] {
                     if (!policy->empty()) o->policy = *policy;
                     if (!interp->empty()) o->interpolator = *interp;
                     if (*beta != -1) o->beta = *beta;
@@ -42,6 +44,8 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
                     if (*maxFrames == 0 || *maxFrames < -1) throw Error("--max-frames: must be a positive number");
                     if (*maxFrames > 0) o->maxFrames = static_cast<std::size_t>(*maxFrames);
+                    if (*stride < 1) throw Error("--stride: must be a positive number of frames");
+                    o->stride = static_cast<std::size_t>(*stride);
                     RunSummary s = runSequence(*o);
                     std::printf("%s", formatRunSummary(s).c_str());
                     return 0;

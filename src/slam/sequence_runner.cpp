@@ -73,7 +73,12 @@ RunSummary runSequence(const RunOptions& o) {
     throw Error(o.dataset.string(), "--mode rgbd needs depth images, and this dataset has none");
   if (rgbd && settings.bf <= 0)
     throw Error(o.settings.string(), "key Camera.bf: missing or zero (needed for RGB-D)");
+  if (o.stride < 1) throw Error("--stride: must be a positive number of frames");
   if (dataset->size() < 2) throw Error(o.dataset.string(), "needs at least 2 frames");
+  if ((dataset->size() + o.stride - 1) / o.stride < 2)
+    throw Error("--stride: " + std::to_string(o.stride) + " leaves fewer than 2 of the " +
+                std::to_string(dataset->size()) + " frames of " + o.dataset.string());
+  if (o.stride > 1) settings.fps = std::max(1.0, settings.fps / static_cast<double>(o.stride));
   // image size: the settings' when given, else the first image's
   {
     FrameData first = dataset->load(0);
@@ -103,7 +108,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.syntheticKeyFrames = allowKeyframes;
   System system(settings, so);
   InterpolatingTracker tracker(system, ic, settings.camera);
-  std::size_t n = dataset->size();
+  std::size_t n = (dataset->size() + o.stride - 1) / o.stride;
   if (o.maxFrames) n = std::min(n, *o.maxFrames);
   RunSummary s;
   s.mode = rgbd ? "rgbd" : "mono";
@@ -117,7 +122,8 @@ RunSummary runSequence(const RunOptions& o) {
   double matches = 0, inliers = 0;
   auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < n; ++i) {
-    FrameData f = dataset->load(i);
+    const std::size_t index = i * o.stride;
+    FrameData f = dataset->load(index);
     RealFrameReport rep = tracker.process(f.image, f.depth, f.timestamp);
     const FrameResult& r = rep.result;
     s.synthesizedFrames += rep.synthesizedTotal;
@@ -128,7 +134,7 @@ RunSummary runSequence(const RunOptions& o) {
     ++s.frames;
     if (r.tracked) {
       ++s.tracked;
-      if (!s.firstTrackedFrame) s.firstTrackedFrame = i;
+      if (!s.firstTrackedFrame) s.firstTrackedFrame = index;
     }
     if (r.state == TrackingState::Lost) ++s.lost;
     s.relocalized += r.relocalized;
@@ -138,7 +144,7 @@ RunSummary runSequence(const RunOptions& o) {
     extractMs.push_back(r.extractMs);
     matches += r.matches;
     inliers += r.inliers;
-    perFrame.push_back({{"index", i},
+    perFrame.push_back({{"index", index},
                         {"timestamp", r.timestamp},
                         {"state", toString(r.state)},
                         {"tracked", r.tracked},
@@ -185,6 +191,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"mode", s.mode},
       {"sequential", o.sequential},
       {"seed", o.seed},
+      {"stride", o.stride},
       {"frames", s.frames},
       {"tracked", s.tracked},
       {"lost", s.lost},

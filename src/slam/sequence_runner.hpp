@@ -24,6 +24,9 @@ struct RunOptions {
   std::filesystem::path out;
   bool quiet = false;
   std::optional<std::size_t> maxFrames;
+  // Use every stride-th frame of the dataset (1: all): the same camera moving stride times faster
+  // per frame; the settings' Camera.fps is divided by it.
+  std::size_t stride = 1;
   // Interpolation: command-line choices override the settings file's Interpolation.* keys.
   std::optional<std::string> policy;        // off|paper|always|adaptive
   std::optional<std::string> interpolator;  // blend|flow|sepconv

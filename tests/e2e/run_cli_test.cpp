@@ -62,6 +62,21 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.05);
 }
 
+TEST_F(RunCli, StrideUsesEveryNthFrame) {
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + out.path().string() + "' --sequential --quiet --stride 3");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  Trajectory t = readTumTrajectory(out / "trajectory.txt");
+  Trajectory gt = readTumTrajectory(seq() / "groundtruth.txt");
+  ASSERT_EQ(t.size(), 14u);  // frames 0, 3, ..., 39
+  for (std::size_t k = 0; k < t.size(); ++k) EXPECT_NEAR(t[k].timestamp, gt[3 * k].timestamp, 1e-6);
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  EXPECT_EQ(j["stride"], 3);
+  EXPECT_EQ(j["frames"], 14);
+  EXPECT_EQ(j["per_frame"][1]["index"], 3);
+}
+
 TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
   const std::string settings = (seq() / "settings.yaml").string();
   TempDir t;
@@ -89,6 +104,9 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --bogus" + o, "bogus"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "'", "--out"},
       {"run --settings '" + settings + "'" + o, "--dataset"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 0" + o, "--stride"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 40" + o, "--stride"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride x" + o, "--stride"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
