@@ -1,13 +1,22 @@
 // interpslam demo: renders the embedded synthetic rotating sequence (by default `pioneer`: an RGB-D
 // robot camera in a textured room that turns on the spot at 0.10 rad/frame with abrupt starts and
 // stops, with motion blur and noise; `--scenario spin` for the handheld bursts), runs SLAM on it
-// without and with interpolation and prints the evaluation against the exact ground truth.
+// with each interpolation policy (default: off, the ORB-SLAM2 baseline, and adaptive) and prints
+// the evaluation against the exact ground truth, for one seed or several (`--seeds 1,2,3`: each
+// seed is another room texture and noise; the table then ends with the mean over the seeds).
+// Besides the ATE over every frame a policy tracked, it gives the ATE over the frames that every
+// policy tracked (a policy that loses the hard frames is not rewarded for it).
 // Everything it needs is generated here: no download, no dataset.
+#include <algorithm>
 #include <cstdio>
+#include <map>
+#include <set>
 
 #include "commands.hpp"
 #include "eval/ate.hpp"
 #include "eval/report.hpp"
+#include "interpolation/interpolator.hpp"
+#include "interpolation/scheduler.hpp"
 #include "io/trajectory.hpp"
 #include "slam/sequence_runner.hpp"
 #include "synth/sequence_writer.hpp"
@@ -21,10 +30,25 @@ struct DemoOptions {
   std::filesystem::path out = "build/demo";
   std::string scenario = "pioneer";
   int frames = 0;  // 0: the scenario's default
-  std::uint64_t seed = 1;
-  double rate = 0.0;  // 0: the scenario's default
+  std::vector<std::uint64_t> seeds = {1};
+  std::vector<std::string> policies = {"off", "adaptive"};
+  std::string interpolator = "flow";
+  double rate = 0.0;    // 0: the scenario's default
+  int blur = -1;        // -1: the scenario's demo default
+  double noise = -1.0;  // -1: the scenario's demo default
   bool quiet = false;
 };
+
+struct Row {
+  std::string policy;
+  std::uint64_t seed = 0;
+  RunSummary run;
+  AteResult ate;
+  double commonRmse = 0;
+  std::size_t commonFrames = 0;
+};
+
+long long stampKey(double t) { return std::llround(t * 1e6); }
 
 int runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
@@ -32,63 +56,131 @@ int runDemo(const DemoOptions& o) {
   const ScenarioKind kind = parseScenarioKind(o.scenario);
   if (kind != ScenarioKind::Pioneer && kind != ScenarioKind::Spin)
     throw Error("--scenario: the demo runs pioneer or spin (RGB-D rotating sequences)");
-  fs::path seq = o.out / o.scenario;
-  ScenarioOptions so;
-  so.frames = o.frames;
-  so.seed = o.seed;
-  so.rate = o.rate;
-  so.noiseSigma = kind == ScenarioKind::Pioneer ? 1.0 : 2.0;
-  so.blurSamples = kind == ScenarioKind::Pioneer ? 3 : 5;
-  Scenario scenario(kind, so);
-  std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (%d frames, 640x480, "
-              "turns at %.2f rad/frame, motion blur, noise) into %s\n",
-              o.scenario.c_str(), scenario.frames(), scenario.rate(), seq.string().c_str());
-  std::fflush(stdout);
-  SequenceSummary sum;
+  if (o.seeds.empty()) throw Error("--seeds: give at least one seed");
+  if (std::set<std::uint64_t>(o.seeds.begin(), o.seeds.end()).size() != o.seeds.size())
+    throw Error("--seeds: a seed is given twice");
+  if (o.policies.empty()) throw Error("--policies: give at least one policy");
+  for (const auto& p : o.policies) {
+    try {
+      parseInterpolationPolicy(p);
+    } catch (const Error&) {
+      throw Error("--policies: '" + p + "' is not one of off, paper, always, adaptive");
+    }
+  }
   {
-    Progress progress("render", static_cast<std::size_t>(scenario.frames()), o.quiet);
-    sum = writeSequence(scenario, seq, SequenceLayout::Tum, [&](int done, int) { progress.update(done); });
+    const auto& names = interpolatorNames();
+    if (std::find(names.begin(), names.end(), o.interpolator) == names.end())
+      throw Error("--interpolator: '" + o.interpolator + "' is not one of blend, flow, sepconv");
   }
-  std::printf("  rendered at %.1f frames/s; path %.2f m, max rotation %.3f rad/frame\n\n", sum.renderFps,
-              sum.pathLength, sum.maxRotationPerFrame);
+  if (std::set<std::string>(o.policies.begin(), o.policies.end()).size() != o.policies.size())
+    throw Error("--policies: a policy is given twice");
+  if (o.blur != -1 && (o.blur < 1 || o.blur > 64)) throw Error("--blur: samples must be in 1..64 (1: no blur)");
+  if (o.noise != -1.0 && !(o.noise >= 0 && o.noise <= 100)) throw Error("--noise: sigma must be in 0..100");
 
-  Trajectory gt = readTumTrajectory(seq / "groundtruth.txt");
-  struct Row {
-    std::string name;
-    RunSummary run;
-    AteResult ate;
-  };
   std::vector<Row> rows;
-  // the ORB-SLAM2-style baseline, then the paper's method with our adaptive scheduling
-  const std::vector<std::string> policies = {"off", "adaptive"};
-  for (const std::string& policy : policies) {
-    RunOptions ro;
-    ro.dataset = seq;
-    ro.settings = seq / "settings.yaml";
-    ro.out = o.out / ("run-" + policy);
-    ro.sequential = true;
-    ro.seed = o.seed;
-    ro.quiet = o.quiet;
-    ro.policy = policy;
-    std::printf("running SLAM (RGB-D, interpolation %s) ...\n", policy.c_str());
+  for (std::uint64_t seed : o.seeds) {
+    const fs::path base = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(seed));
+    const fs::path seq = base / o.scenario;
+    ScenarioOptions so;
+    so.frames = o.frames;
+    so.seed = seed;
+    so.rate = o.rate;
+    so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Pioneer ? 1.0 : 2.0;
+    so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Pioneer ? 3 : 5;
+    Scenario scenario(kind, so);
+    std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (seed %llu, %d frames, 640x480, "
+                "turns at %.2f rad/frame, blur %d, noise %.1f) into %s\n",
+                o.scenario.c_str(), static_cast<unsigned long long>(seed), scenario.frames(), scenario.rate(),
+                so.blurSamples, so.noiseSigma, seq.string().c_str());
     std::fflush(stdout);
-    RunSummary rs = runSequence(ro);
-    Trajectory est = readTumTrajectory(rs.trajectoryFile);
-    AteResult ate = computeAte(gt, est, AlignMode::Se3);
-    writeSvgPlot(ro.out / "trajectory.svg", gt, ate, o.scenario + ", interpolation " + policy);
-    rows.push_back({policy, rs, ate});
+    SequenceSummary sum;
+    {
+      Progress progress("render", static_cast<std::size_t>(scenario.frames()), o.quiet);
+      sum = writeSequence(scenario, seq, SequenceLayout::Tum, [&](int done, int) { progress.update(done); });
+    }
+    std::printf("  rendered at %.1f frames/s; path %.2f m, max rotation %.3f rad/frame\n", sum.renderFps,
+                sum.pathLength, sum.maxRotationPerFrame);
+
+    Trajectory gt = readTumTrajectory(seq / "groundtruth.txt");
+    std::vector<Row> seedRows;
+    std::map<std::string, Trajectory> estimates;
+    for (const std::string& policy : o.policies) {
+      RunOptions ro;
+      ro.dataset = seq;
+      ro.settings = seq / "settings.yaml";
+      ro.out = base / ("run-" + policy);
+      ro.sequential = true;
+      ro.seed = seed;
+      ro.quiet = o.quiet;
+      ro.policy = policy;
+      ro.interpolator = o.interpolator;
+      std::printf("running SLAM (RGB-D, interpolation %s) ...\n", policy.c_str());
+      std::fflush(stdout);
+      Row r;
+      r.policy = policy;
+      r.seed = seed;
+      r.run = runSequence(ro);
+      estimates[policy] = readTumTrajectory(r.run.trajectoryFile);
+      r.ate = computeAte(gt, estimates[policy], AlignMode::Se3);
+      writeSvgPlot(ro.out / "trajectory.svg", gt, r.ate, o.scenario + ", interpolation " + policy);
+      seedRows.push_back(std::move(r));
+    }
+    // the frames every policy tracked
+    std::set<long long> common;
+    for (const auto& p : estimates.begin()->second) common.insert(stampKey(p.timestamp));
+    for (const auto& [policy, est] : estimates) {
+      std::set<long long> mine;
+      for (const auto& p : est) mine.insert(stampKey(p.timestamp));
+      for (auto it = common.begin(); it != common.end();) it = mine.count(*it) ? std::next(it) : common.erase(it);
+    }
+    for (Row& r : seedRows) {
+      Trajectory e;
+      for (const auto& p : estimates[r.policy])
+        if (common.count(stampKey(p.timestamp))) e.push_back(p);
+      r.commonFrames = e.size();
+      r.commonRmse = e.size() >= 3 ? computeAte(gt, e, AlignMode::Se3).stats.rmse : 0.0;
+      rows.push_back(std::move(r));
+    }
+    std::printf("\n");
   }
-  std::printf("\n%-14s %10s %6s %7s %12s %12s %12s %14s\n", "interpolation", "tracked", "lost", "resets", "ATE rmse",
-              "ATE max", "synthesized", "track ms (med)");
+
+  std::printf("%-10s %5s %10s %5s %7s %11s %10s %16s %12s %9s\n", "policy", "seed", "tracked", "lost", "resets",
+              "synthesized", "ATE rmse", "ATE common (n)", "ATE max", "track ms");
   for (const auto& r : rows)
-    std::printf("%-14s %6zu/%-3zu %6zu %7zu %10.4f m %10.4f m %12zu %14.1f\n", r.name.c_str(), r.run.tracked,
-                r.run.frames, r.run.lost, r.run.resets, r.ate.stats.rmse, r.ate.stats.max, r.run.synthesizedFrames,
+    std::printf("%-10s %5llu %6zu/%-3zu %5zu %7zu %11zu %8.4f m %8.4f m (%3zu) %10.4f m %9.1f\n", r.policy.c_str(),
+                static_cast<unsigned long long>(r.seed), r.run.tracked, r.run.frames, r.run.lost, r.run.resets,
+                r.run.synthesizedFrames, r.ate.stats.rmse, r.commonRmse, r.commonFrames, r.ate.stats.max,
                 r.run.trackingMs.median);
-  std::printf("(off: the ORB-SLAM2 baseline; adaptive: frames synthesized by optical flow when the predicted\n"
-              " rotation exceeds beta = 0.03 rad/frame, and a failed frame retried through 1, 2, 4 of them)\n");
+  if (o.seeds.size() > 1) {
+    std::printf("mean over %zu seeds:\n", o.seeds.size());
+    for (const auto& policy : o.policies) {
+      double tracked = 0, frames = 0, lost = 0, resets = 0, synth = 0, ate = 0, common = 0, n = 0;
+      for (const auto& r : rows)
+        if (r.policy == policy) {
+          tracked += r.run.tracked;
+          frames += r.run.frames;
+          lost += r.run.lost;
+          resets += r.run.resets;
+          synth += r.run.synthesizedFrames;
+          ate += r.ate.stats.rmse;
+          common += r.commonRmse;
+          ++n;
+        }
+      std::printf("%-10s %5s %6.1f/%-3.0f %5.1f %7.1f %11.1f %8.4f m %8.4f m\n", policy.c_str(), "mean", tracked / n,
+                  frames / n, lost / n, resets / n, synth / n, ate / n, common / n);
+    }
+  }
+  std::printf("(off: the ORB-SLAM2 baseline; paper: one synthesized frame after a frame that rotated more than\n"
+              " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
+              " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
+              " them. ATE common: over the frames every policy tracked. Interpolator: %s)\n",
+              o.interpolator.c_str());
+  const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
-              "  interpslam eval %s %s/run-off/trajectory.txt\n",
-              o.out.string().c_str(), (seq / "groundtruth.txt").string().c_str(), o.out.string().c_str());
+              "  interpslam eval %s %s/run-%s/trajectory.txt\n",
+              (o.seeds.size() == 1 ? o.out : o.out / "seed*").string().c_str(),
+              (first / o.scenario / "groundtruth.txt").string().c_str(), first.string().c_str(),
+              o.policies.front().c_str());
   return 0;
 }
 
@@ -100,8 +192,13 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--out", o->out, "Output folder (default build/demo)");
   app->add_option("--scenario", o->scenario, "pioneer (default) or spin");
   app->add_option("--frames", o->frames, "Frames to render (default: the scenario's)");
-  app->add_option("--seed", o->seed, "Scene and noise seed (default 1)");
+  app->add_option("--seeds,--seed", o->seeds, "Scene and noise seeds, comma separated (default 1)")->delimiter(',');
+  app->add_option("--policies", o->policies, "Interpolation policies to compare (default off,adaptive)")
+      ->delimiter(',');
+  app->add_option("--interpolator", o->interpolator, "blend|flow|sepconv (default flow)");
   app->add_option("--rate", o->rate, "Peak yaw rate of the turns, rad/frame (default: the scenario's, 0.10)");
+  app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer, 5 for spin; 1: sharp)");
+  app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer, 2 for spin)");
   app->add_flag("--quiet", o->quiet, "No progress lines");
   cmds.push_back({app, [o] { return runDemo(*o); }});
 }

@@ -61,8 +61,8 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
   const std::vector<int> retries = trackingOk && interpolator_ ? scheduler_.retries(planned) : std::vector<int>{};
 
   Attempt accepted;
-  if (retries.empty()) {
-    accepted = attempt(planned, image, depth, timestamp, true, report);
+  if (planned == 0 && retries.empty()) {
+    accepted = attempt(0, image, depth, timestamp, true, report);
   } else {
     const Tracking::Snapshot snap = tracking.snapshot();
     tracking.setAllowReset(false);
@@ -79,7 +79,8 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
     }
     tracking.setAllowReset(true);
     if (!good) {
-      // every attempt failed: the frame is tracked (or lost) as without interpolation
+      // every attempt failed (with paper/always: a synthesized frame or the real frame after them
+      // did not track): the frame is tracked (or lost) as without interpolation
       tracking.restore(snap);
       accepted = attempt(0, image, depth, timestamp, false, report);
     }

@@ -43,6 +43,9 @@ class InterpolatingTracker {
  public:
   // camera: for the interpolators' rotation pre-alignment.
   InterpolatingTracker(System& system, const InterpolationConfig& config, const PinholeCamera& camera);
+  // Replaces the interpolator the configuration named (e.g. a test's oracle that renders the true
+  // intermediate views).
+  void setInterpolator(std::unique_ptr<Interpolator> interpolator) { interpolator_ = std::move(interpolator); }
   RealFrameReport process(const cv::Mat& image, const cv::Mat& depth, double timestamp);
   const InterpolationScheduler& scheduler() const { return scheduler_; }
 

@@ -473,9 +473,12 @@ void Tracking::updateLocalMap() {
 }
 
 int Tracking::searchLocalPoints() {
+  // a synthesized frame is no observation: it leaves the points' visible/found counts (which
+  // decide their culling) alone
+  const int seen = current_.synthetic ? 0 : 1;
   for (MapPoint* mp : current_.points)
     if (mp && !mp->bad) {
-      mp->visible++;
+      mp->visible += seen;
       mp->lastFrameSeen = current_.id;
       mp->trackInView = false;
     }
@@ -483,7 +486,7 @@ int Tracking::searchLocalPoints() {
   for (MapPoint* mp : localPoints_) {
     if (mp->lastFrameSeen == current_.id || mp->bad) continue;
     if (current_.isInFrustum(mp, 0.5f)) {
-      mp->visible++;
+      mp->visible += seen;
       c.points.push_back(mp);
       c.query.positions.emplace_back(mp->trackProjX, mp->trackProjY);
       c.query.octaves.push_back(mp->trackScaleLevel);
@@ -538,7 +541,7 @@ bool Tracking::trackLocalMap(FrameResult& r) {
     MapPoint* mp = current_.points[i];
     if (!mp) continue;
     if (!current_.outlier[i]) {
-      mp->found++;
+      if (!current_.synthetic) mp->found++;
       if (!mp->observations.empty()) ++matchesInliers_;
     }
   }

@@ -16,7 +16,16 @@ struct PolicyRun {
   Trajectory estimate;
 };
 
-PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy) {
+// Makes a useless frame (flat grey): nothing in it can be tracked.
+struct BrokenInterpolator : Interpolator {
+  std::string name() const override { return "broken"; }
+  InterpolationOutput interpolate(const InterpolationInput& in) override {
+    return {cv::Mat(in.image0.size(), in.image0.type(), cv::Scalar::all(128)),
+            in.depth0.empty() ? cv::Mat() : cv::Mat(in.depth0.size(), CV_32F, cv::Scalar(0))};
+  }
+};
+
+PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken = false) {
   Settings s = settingsFor(sc);
   SystemOptions so;
   so.rgbd = true;
@@ -26,6 +35,7 @@ PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy) {
   ic.scheduler.policy = policy;
   ic.interpolator = "flow";
   InterpolatingTracker tracker(sys, ic, s.camera);
+  if (broken) tracker.setInterpolator(std::make_unique<BrokenInterpolator>());
   Trajectory gt = sc.groundTruth();
   PolicyRun out;
   for (int i = 0; i < sc.frames(); ++i) {
@@ -83,4 +93,22 @@ TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
   PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
   EXPECT_EQ(adaptive.tracked, 60u);
   EXPECT_LE(adaptive.synthesized, 3u);
+}
+
+TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
+  // every synthesized frame fails to track: each policy must still track the real frames as off does
+  ScenarioOptions o;
+  o.frames = 30;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 2;
+  Scenario sc(ScenarioKind::SlowPan, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+  for (InterpolationPolicy p : {InterpolationPolicy::Always, InterpolationPolicy::Adaptive}) {
+    PolicyRun r = runPolicy(sc, p, /*broken=*/true);
+    EXPECT_EQ(r.tracked, off.tracked) << toString(p);
+    EXPECT_EQ(r.lost, 0u) << toString(p);
+    EXPECT_EQ(r.resets, 0u) << toString(p);
+    if (p == InterpolationPolicy::Always) EXPECT_GT(r.synthesized, 20u);
+  }
 }

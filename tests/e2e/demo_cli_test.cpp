@@ -1,0 +1,52 @@
+// interpslam demo: policies x seeds on the embedded synthetic sequence, the table with the ATE over
+// the frames every policy tracked, and its handling of bad options.
+#include <gtest/gtest.h>
+
+#include "io/trajectory.hpp"
+#include "test_support.hpp"
+
+using namespace interpslam;
+using namespace interpslam::test;
+namespace fs = std::filesystem;
+
+TEST(DemoCli, ComparesPoliciesOverSeeds) {
+  TempDir out;
+  auto r = runCli("demo --scenario spin --frames 30 --seeds 1,2 --policies off,always --blur 1 --noise 0 --quiet --out '" +
+                  out.path().string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("mean over 2 seeds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ATE common"), std::string::npos) << r.output;
+  for (const char* seed : {"seed1", "seed2"})
+    for (const char* policy : {"run-off", "run-always"}) {
+      fs::path run = out / seed / policy;
+      EXPECT_TRUE(fs::exists(run / "stats.json")) << run;
+      EXPECT_TRUE(fs::exists(run / "trajectory.svg")) << run;
+      EXPECT_EQ(readTumTrajectory(run / "trajectory.txt").size(), 30u) << run;
+    }
+  // one table row per seed and policy
+  int rows = 0;
+  for (std::size_t p = 0; (p = r.output.find("30/30", p)) != std::string::npos; ++p) ++rows;
+  EXPECT_EQ(rows, 4) << r.output;
+}
+
+TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
+  TempDir out;
+  const std::string o = " --quiet --out '" + out.path().string() + "'";
+  struct Case {
+    std::string args, expect;
+  };
+  std::vector<Case> cases = {
+      {"demo --policies off,bogus" + o, "--policies"},  {"demo --policies off,off" + o, "--policies"},
+      {"demo --seeds 1,1" + o, "--seeds"},              {"demo --seeds x" + o, "--seeds"},
+      {"demo --blur 0" + o, "--blur"},                  {"demo --noise -3" + o, "--noise"},
+      {"demo --frames 10" + o, "--frames"},             {"demo --interpolator magic" + o, "--interpolator"},
+      {"demo --scenario slow-pan" + o, "--scenario"},   {"demo --bogus" + o, "bogus"},
+  };
+  for (const auto& c : cases) {
+    auto r = runCli(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_TRUE(fs::is_empty(out.path()));
+}
