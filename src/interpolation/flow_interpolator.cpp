@@ -167,18 +167,22 @@ FlowInterpolator::FlowInterpolator(FlowInterpolatorOptions options) : options_(o
   dis_ = cv::DISOpticalFlow::create(p);
 }
 
-std::optional<Eigen::Matrix3d> FlowInterpolator::priorHomography(const InterpolationInput& in) {
+std::optional<cv::Point2d> FlowInterpolator::globalShift(const std::optional<Eigen::Matrix3d>& H) {
   const cv::Size size = grey0_.size();
-  if (options_.useRotationHint && in.camera && in.R_10 && rotationAngle(*in.R_10) > options_.minHintAngle)
-    return rotationHomography(*in.camera, *in.R_10, size);
-  if (!options_.globalShift) return std::nullopt;
-  // global translation by phase correlation on a copy about 160 px wide
+  // phase correlation on copies about 160 px wide (image0 first warped into view 1 by H if given)
   const int levels = std::max(0, static_cast<int>(std::floor(std::log2(std::max(size.width, size.height) / 160.0))));
   const double scale = std::ldexp(1.0, levels);
   cv::Mat a = grey0_, b = grey1_;
   for (int l = 0; l < levels; ++l) {
     cv::pyrDown(a, a);
     cv::pyrDown(b, b);
+  }
+  if (H) {
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(0, 0) = D(1, 1) = 1.0 / scale;
+    cv::Mat w;
+    cv::warpPerspective(a, w, toCv(D * (*H) * D.inverse()), a.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    a = w;
   }
   a.convertTo(small0_, CV_32F);
   b.convertTo(small1_, CV_32F);
@@ -187,10 +191,23 @@ std::optional<Eigen::Matrix3d> FlowInterpolator::priorHomography(const Interpola
   const cv::Point2d shift = cv::phaseCorrelate(small0_, small1_, window_, &response) * scale;
   if (!std::isfinite(shift.x) || !std::isfinite(shift.y) || std::hypot(shift.x, shift.y) < options_.minGlobalShift)
     return std::nullopt;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();  // x1 = x0 + shift
-  H(0, 2) = shift.x;
-  H(1, 2) = shift.y;
-  return H;
+  return shift;
+}
+
+std::optional<Eigen::Matrix3d> FlowInterpolator::priorHomography(const InterpolationInput& in) {
+  const cv::Size size = grey0_.size();
+  std::optional<Eigen::Matrix3d> H;
+  if (options_.useRotationHint && in.camera && in.R_10 && rotationAngle(*in.R_10) > options_.minHintAngle)
+    H = rotationHomography(*in.camera, *in.R_10, size);
+  if (!options_.globalShift) return H;
+  // without a hint: the global shift; with one: the shift that remains after it (a hint from a
+  // motion model is wrong by the whole change of motion when a turn starts or stops)
+  const std::optional<cv::Point2d> shift = globalShift(H);
+  if (!shift) return H;
+  Eigen::Matrix3d T = Eigen::Matrix3d::Identity();  // x1 = x0 + shift
+  T(0, 2) = shift->x;
+  T(1, 2) = shift->y;
+  return H ? Eigen::Matrix3d(T * (*H)) : T;
 }
 
 void FlowInterpolator::estimateFlows(const InterpolationInput& in, cv::Mat& f01, cv::Mat& f10) {

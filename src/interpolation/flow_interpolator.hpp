@@ -6,8 +6,10 @@
 //    synthetic spin room: 52 px at 0.2 rad/frame gives a worse frame than the blend), so each image
 //    is first pre-aligned to the other's view by a homography H that maps a pixel of view 0 to
 //    view 1: the rotation homography K R_10 K^-1 when the tracker passes a camera and a rotation
-//    hint R_10 (x_1 = R_10 x_0; rotationHomography()), else the global shift found by phase
-//    correlation on a ~160 px copy (when it exceeds minGlobalShift). DIS then estimates only the
+//    hint R_10 (x_1 = R_10 x_0; rotationHomography()), corrected by the global shift that remains
+//    between the hinted view and image1 (phase correlation on ~160 px copies, when it exceeds
+//    minGlobalShift: a hint from the motion model is wrong by the whole change of motion where a
+//    turn starts or stops); without a hint, that global shift alone. DIS then estimates only the
 //    residual and the two are composed: F01(x) = H(x + r01(x)) - x, F10(z) = H^-1(z + r10(z)) - z.
 // 2. Occlusion: forward-backward check, a pixel of image0 is consistent when
 //    |F01(x) + F10(x + F01(x))| <= consistencyPx + consistencyRel * |F01(x)| (and likewise for
@@ -49,7 +51,7 @@ struct FlowInterpolatorOptions {
   int disPreset = cv::DISOpticalFlow::PRESET_FAST;  // PRESET_ULTRAFAST | PRESET_FAST | PRESET_MEDIUM
   bool useRotationHint = true;       // pre-align with H = K R_10 K^-1 when camera and R_10 are given
   double minHintAngle = 0.005;       // rad: smaller hinted rotations are not pre-aligned
-  bool globalShift = true;           // without a hint: pre-align by the global shift (phase correlation)
+  bool globalShift = true;           // pre-align by the global shift (phase correlation), after the hint if any
   double minGlobalShift = 4.0;       // pixels: smaller global shifts are left to DIS
   double consistencyPx = 1.0;        // forward-backward threshold, pixels ...
   double consistencyRel = 0.05;      // ... plus this fraction of the flow length
@@ -86,6 +88,9 @@ class FlowInterpolator : public Interpolator {
 
  private:
   std::optional<Eigen::Matrix3d> priorHomography(const InterpolationInput& in);
+  // The global shift between image0 (warped into view 1 by H when given) and image1, full-size
+  // pixels; none below minGlobalShift.
+  std::optional<cv::Point2d> globalShift(const std::optional<Eigen::Matrix3d>& H);
 
   FlowInterpolatorOptions options_;
   cv::Ptr<cv::DISOpticalFlow> dis_;

@@ -119,6 +119,33 @@ TEST(Interpolation, RotationHintKeepsVeryFastRotationAccurate) {
   EXPECT_GT(p.flow, p.disOnly + 5.0) << "global shift " << p.flow << " dB vs DIS alone " << p.disOnly;
 }
 
+TEST(Interpolation, AWrongRotationHintIsCorrected) {
+  // where a turn stops the motion model still predicts it: the hint is wrong by a whole frame's
+  // rotation. The shift remaining after the hinted pre-alignment corrects it.
+  for (int i : {kSlowFrame, kFastFrame}) {
+    const Scenario& sc = spin();
+    const Triple tr = renderTriple(sc, i);
+    InterpolationInput in = inputOf(tr, 0.5);
+    in.camera = &sc.camera();
+    const Eigen::Matrix3d R = relativeRotation(sc, i, i + 1);
+    const Eigen::Matrix3d wrong = Eigen::AngleAxisd(0.10, Eigen::Vector3d::UnitY()).toRotationMatrix() * R;
+    FlowInterpolator flow;
+    in.R_10 = R;
+    const double right = psnr(flow.interpolate(in).image, tr.mid.colour);
+    in.R_10 = wrong;
+    const double corrected = psnr(flow.interpolate(in).image, tr.mid.colour);
+    FlowInterpolatorOptions hintOnly;
+    hintOnly.globalShift = false;
+    const double uncorrected = psnr(FlowInterpolator(hintOnly).interpolate(in).image, tr.mid.colour);
+    const double blend = psnr(BlendInterpolator().interpolate(in).image, tr.mid.colour);
+    std::printf("frame %d, hint off by 0.10 rad: PSNR %.2f dB corrected, %.2f dB uncorrected, %.2f dB right hint, "
+                "%.2f dB blend\n", i, corrected, uncorrected, right, blend);
+    EXPECT_GT(corrected, right - 2.0) << "frame " << i;
+    EXPECT_GT(corrected, uncorrected + 3.0) << "frame " << i;
+    EXPECT_GT(corrected, blend + 3.0) << "frame " << i;
+  }
+}
+
 TEST(Interpolation, RotationHomographyMapsView0ToView1) {
   const Scenario& sc = spin();
   const Triple tr = renderTriple(sc, kFastFrame);
