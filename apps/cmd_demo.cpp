@@ -1,6 +1,7 @@
 // interpslam demo: renders the embedded synthetic rotating sequence (by default `pioneer`: an RGB-D
 // robot camera in a textured room that turns on the spot at 0.10 rad/frame with abrupt starts and
-// stops, with motion blur and noise; `--scenario spin` for the handheld bursts), runs SLAM on it
+// stops, with motion blur and noise; `--scenario spin` for the handheld bursts, `street-turns` for a
+// monocular car camera in a street with fast 90-degree turns), runs SLAM on it
 // with each interpolation policy (default: off, the ORB-SLAM2 baseline, and adaptive) and prints
 // the evaluation against the exact ground truth, for one seed or several (`--seeds 1,2,3`: each
 // seed is another room texture and noise; the table then ends with the mean over the seeds).
@@ -36,6 +37,7 @@ struct DemoOptions {
   double rate = 0.0;    // 0: the scenario's default
   int blur = -1;        // -1: the scenario's demo default
   double noise = -1.0;  // -1: the scenario's demo default
+  bool threaded = false;
   bool quiet = false;
 };
 
@@ -54,8 +56,9 @@ int runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   if (o.frames != 0 && o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
-  if (kind != ScenarioKind::Pioneer && kind != ScenarioKind::Spin)
-    throw Error("--scenario: the demo runs pioneer or spin (RGB-D rotating sequences)");
+  if (kind == ScenarioKind::SlowPan)
+    throw Error("--scenario: the demo runs pioneer, spin (RGB-D) or street-turns (monocular)");
+  const bool street = kind == ScenarioKind::StreetTurns;
   if (o.seeds.empty()) throw Error("--seeds: give at least one seed");
   if (std::set<std::uint64_t>(o.seeds.begin(), o.seeds.end()).size() != o.seeds.size())
     throw Error("--seeds: a seed is given twice");
@@ -85,23 +88,27 @@ int runDemo(const DemoOptions& o) {
     so.frames = o.frames;
     so.seed = seed;
     so.rate = o.rate;
-    so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Pioneer ? 1.0 : 2.0;
-    so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Pioneer ? 3 : 5;
+    so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Spin ? 2.0 : 1.0;
+    so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Spin ? 5 : street ? 1 : 3;
     Scenario scenario(kind, so);
-    std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (seed %llu, %d frames, 640x480, "
+    std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (seed %llu, %d frames, %dx%d, "
                 "turns at %.2f rad/frame, blur %d, noise %.1f) into %s\n",
-                o.scenario.c_str(), static_cast<unsigned long long>(seed), scenario.frames(), scenario.rate(),
-                so.blurSamples, so.noiseSigma, seq.string().c_str());
+                o.scenario.c_str(), static_cast<unsigned long long>(seed), scenario.frames(), scenario.camera().width,
+                scenario.camera().height, scenario.rate(), so.blurSamples, so.noiseSigma, seq.string().c_str());
     std::fflush(stdout);
     SequenceSummary sum;
     {
       Progress progress("render", static_cast<std::size_t>(scenario.frames()), o.quiet);
-      sum = writeSequence(scenario, seq, SequenceLayout::Tum, [&](int done, int) { progress.update(done); });
+      sum = writeSequence(scenario, seq, street ? SequenceLayout::Kitti : SequenceLayout::Tum,
+                          [&](int done, int) { progress.update(done); });
     }
     std::printf("  rendered at %.1f frames/s; path %.2f m, max rotation %.3f rad/frame\n", sum.renderFps,
                 sum.pathLength, sum.maxRotationPerFrame);
 
-    Trajectory gt = readTumTrajectory(seq / "groundtruth.txt");
+    const fs::path gtFile = street ? seq / "poses.txt" : seq / "groundtruth.txt";
+    Trajectory gt = street ? readKittiTrajectory(gtFile, seq / "times.txt") : readTumTrajectory(gtFile);
+    // monocular runs have no scale: aligned with a similarity
+    const AlignMode align = street ? AlignMode::Sim3 : AlignMode::Se3;
     std::vector<Row> seedRows;
     std::map<std::string, Trajectory> estimates;
     for (const std::string& policy : o.policies) {
@@ -109,19 +116,20 @@ int runDemo(const DemoOptions& o) {
       ro.dataset = seq;
       ro.settings = seq / "settings.yaml";
       ro.out = base / ("run-" + policy);
-      ro.sequential = true;
+      ro.sequential = !o.threaded;
+      ro.mode = street ? "mono" : "rgbd";
       ro.seed = seed;
       ro.quiet = o.quiet;
       ro.policy = policy;
       ro.interpolator = o.interpolator;
-      std::printf("running SLAM (RGB-D, interpolation %s) ...\n", policy.c_str());
+      std::printf("running SLAM (%s, interpolation %s) ...\n", street ? "monocular" : "RGB-D", policy.c_str());
       std::fflush(stdout);
       Row r;
       r.policy = policy;
       r.seed = seed;
       r.run = runSequence(ro);
       estimates[policy] = readTumTrajectory(r.run.trajectoryFile);
-      r.ate = computeAte(gt, estimates[policy], AlignMode::Se3);
+      r.ate = computeAte(gt, estimates[policy], align);
       writeSvgPlot(ro.out / "trajectory.svg", gt, r.ate, o.scenario + ", interpolation " + policy);
       seedRows.push_back(std::move(r));
     }
@@ -138,7 +146,7 @@ int runDemo(const DemoOptions& o) {
       for (const auto& p : estimates[r.policy])
         if (common.count(stampKey(p.timestamp))) e.push_back(p);
       r.commonFrames = e.size();
-      r.commonRmse = e.size() >= 3 ? computeAte(gt, e, AlignMode::Se3).stats.rmse : 0.0;
+      r.commonRmse = e.size() >= 3 ? computeAte(gt, e, align).stats.rmse : 0.0;
       rows.push_back(std::move(r));
     }
     std::printf("\n");
@@ -177,10 +185,11 @@ int runDemo(const DemoOptions& o) {
               o.interpolator.c_str());
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
-              "  interpslam eval %s %s/run-%s/trajectory.txt\n",
+              "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
               (o.seeds.size() == 1 ? o.out : o.out / "seed*").string().c_str(),
-              (first / o.scenario / "groundtruth.txt").string().c_str(), first.string().c_str(),
-              o.policies.front().c_str());
+              (first / o.scenario / (street ? "poses.txt" : "groundtruth.txt")).string().c_str(),
+              first.string().c_str(), o.policies.front().c_str(),
+              street ? (" --gt-times " + (first / o.scenario / "times.txt").string() + " --align sim3").c_str() : "");
   return 0;
 }
 
@@ -190,7 +199,7 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   auto* app = root.add_subcommand("demo", "Render the embedded synthetic rotating sequence, run SLAM on it, evaluate");
   auto o = std::make_shared<DemoOptions>();
   app->add_option("--out", o->out, "Output folder (default build/demo)");
-  app->add_option("--scenario", o->scenario, "pioneer (default) or spin");
+  app->add_option("--scenario", o->scenario, "pioneer (default), spin (RGB-D) or street-turns (monocular)");
   app->add_option("--frames", o->frames, "Frames to render (default: the scenario's)");
   app->add_option("--seeds,--seed", o->seeds, "Scene and noise seeds, comma separated (default 1)")->delimiter(',');
   app->add_option("--policies", o->policies, "Interpolation policies to compare (default off,adaptive)")
@@ -199,6 +208,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--rate", o->rate, "Peak yaw rate of the turns, rad/frame (default: the scenario's, 0.10)");
   app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer, 5 for spin; 1: sharp)");
   app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer, 2 for spin)");
+  app->add_flag("--threaded", o->threaded,
+                "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_flag("--quiet", o->quiet, "No progress lines");
   cmds.push_back({app, [o] { return runDemo(*o); }});
 }
