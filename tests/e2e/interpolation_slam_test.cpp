@@ -3,6 +3,9 @@
 // reach the trajectory.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+
 #include "slam/interpolating_tracker.hpp"
 #include "slam_support.hpp"
 
@@ -53,7 +56,51 @@ PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken 
   return out;
 }
 
+// ATE (SE3) of each estimate over the frames both tracked.
+std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, const Trajectory& b) {
+  auto key = [](double t) { return std::llround(t * 1e6); };
+  std::set<long long> inB;
+  for (const auto& p : b) inB.insert(key(p.timestamp));
+  Trajectory ca, cb;
+  std::set<long long> both;
+  for (const auto& p : a)
+    if (inB.count(key(p.timestamp))) {
+      ca.push_back(p);
+      both.insert(key(p.timestamp));
+    }
+  for (const auto& p : b)
+    if (both.count(key(p.timestamp))) cb.push_back(p);
+  return {computeAte(gt, ca, AlignMode::Se3).stats.rmse, computeAte(gt, cb, AlignMode::Se3).stats.rmse};
+}
+
 }  // namespace
+
+TEST(InterpolationSlam, PioneerTurnOnTheSpotAdaptiveBeatsOff) {
+  // the robot drives, stops, turns 90 degrees on the spot at 0.12 rad/frame (abrupt start at frame
+  // 90, motion blur and noise) and drives on: the baseline loses track at the onset and comes back
+  // (a reset) in a map that is turned against the old one; adaptive tracks through the turn
+  ScenarioOptions o;
+  o.frames = 200;
+  o.rate = 0.12;
+  o.width = 640;
+  o.height = 480;
+  o.noiseSigma = 1.0;
+  o.blurSamples = 3;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::Pioneer, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+  EXPECT_GE(adaptive.tracked, static_cast<std::size_t>(0.99 * sc.frames()))
+      << "adaptive tracked " << adaptive.tracked << " of " << sc.frames();
+  EXPECT_EQ(adaptive.lost, 0u);
+  EXPECT_EQ(adaptive.resets, 0u);
+  EXPECT_LT(off.tracked, adaptive.tracked) << "the baseline should lose track at the onset of the turn";
+  const auto [ateOff, ateAdaptive] = commonAte(sc.groundTruth(), off.estimate, adaptive.estimate);
+  std::printf("pioneer 200 frames, 0.12 rad/frame: off %zu tracked, %zu lost, %zu resets, ATE %.4f m; adaptive %zu tracked, ATE %.4f m "
+              "(frames both tracked)\n",
+              off.tracked, off.lost, off.resets, ateOff, adaptive.tracked, ateAdaptive);
+  EXPECT_LE(ateAdaptive, 0.6 * ateOff) << "adaptive " << ateAdaptive << " m vs off " << ateOff << " m";
+}
 
 TEST(InterpolationSlam, AdaptiveRetryCarriesTrackingThroughASuddenOnset) {
   ScenarioOptions o;
