@@ -125,9 +125,68 @@ void convRow(int Kdyn, int W, std::size_t stride, const float* P, const float* k
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same row with 8-float AVX2 vectors and FMA (16 output pixels per step), picked at run time
+// when the CPU has them: the build itself only assumes x86-64-v2.
+#define INTERPSLAM_AVX2 1
+using Vec8 = float __attribute__((vector_size(8 * sizeof(float))));
+
+__attribute__((target("avx2,fma"))) inline Vec8 ld(const float* p) {
+  Vec8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+template <int KT>
+__attribute__((target("avx2,fma"))) void convRowAvx2(int Kdyn, int W, std::size_t stride, const float* P,
+                                                      const float* kv, const float* kh, float* out) {
+  constexpr int V = 8, L = 2 * V;
+  const int K = KT > 0 ? KT : Kdyn;
+  int x = 0;
+  for (; x + L <= W; x += L) {
+    Vec8 acc0 = ld(out + x), acc1 = ld(out + x + V);
+    for (int j = 0; j < K; ++j) {
+      Vec8 t0 = {}, t1 = {};
+      const float* p = P + x + j;
+      for (int i = 0; i < K; ++i) {
+        const float* kvi = kv + std::size_t(i) * W + x;
+        const float* pi = p + std::size_t(i) * stride;
+        t0 += ld(kvi) * ld(pi);
+        t1 += ld(kvi + V) * ld(pi + V);
+      }
+      const float* khj = kh + std::size_t(j) * W + x;
+      acc0 += ld(khj) * t0;
+      acc1 += ld(khj + V) * t1;
+    }
+    std::memcpy(out + x, &acc0, sizeof acc0);
+    std::memcpy(out + x + V, &acc1, sizeof acc1);
+  }
+  for (; x < W; ++x) {
+    float acc = out[x];
+    for (int j = 0; j < K; ++j) {
+      float t = 0.f;
+      for (int i = 0; i < K; ++i) t += kv[std::size_t(i) * W + x] * P[std::size_t(i) * stride + x + j];
+      acc += kh[std::size_t(j) * W + x] * t;
+    }
+    out[x] = acc;
+  }
+}
+#endif
+
 using RowFn = void (*)(int, int, std::size_t, const float*, const float*, const float*, float*);
 
 RowFn pickRowFn(int K) {
+#ifdef INTERPSLAM_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2) {
+    switch (K) {
+      case 17: return &convRowAvx2<17>;
+      case 25: return &convRowAvx2<25>;
+      case 51: return &convRowAvx2<51>;
+      default: return &convRowAvx2<0>;
+    }
+  }
+#endif
   switch (K) {
     case 17: return &convRow<17>;
     case 25: return &convRow<25>;
