@@ -4,9 +4,13 @@
 // the README states the measured values side by side (RGB-D is held to ORB-SLAM2's number).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "eval/ate.hpp"
 #include "io/dataset.hpp"
 #include "io/settings.hpp"
+#include "io/trajectory.hpp"
+#include "slam/sequence_runner.hpp"
 #include "slam/system.hpp"
 #include "test_support.hpp"
 
@@ -82,4 +86,37 @@ TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
   EXPECT_GE(r.tracked, r.frames - *r.first - 1);
   AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Sim3);
   EXPECT_LT(ate.stats.rmse, 0.5) << "ATE rmse " << ate.stats.rmse << " m over a ~50 m drive";
+}
+
+TEST(RealDataSlam, SevenScenesAtAFifteenthOfTheFrameRateAdaptiveTracksEveryFrame) {
+  // every 15th frame (2 Hz): the real handheld camera turns up to ~0.3 rad between frames. Measured:
+  // off 33/34 tracked and one reset, ATE 0.119 m; adaptive 34/34, 0.058 m.
+  fs::path d = test::sharedDataDir() / "7scenes-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  test::TempDir out;
+  auto run = [&](const std::string& policy) {
+    RunOptions o;
+    o.dataset = d;
+    o.settings = d / "settings.yaml";
+    o.out = out / policy;
+    o.sequential = true;
+    o.quiet = true;
+    o.stride = 15;
+    o.policy = policy;
+    return runSequence(o);
+  };
+  RunSummary off = run("off"), adaptive = run("adaptive");
+  Trajectory gt = readTumTrajectory(d / "groundtruth.txt");
+  const double ateOff = computeAte(gt, readTumTrajectory(off.trajectoryFile), AlignMode::Se3).stats.rmse;
+  const double ateAdaptive = computeAte(gt, readTumTrajectory(adaptive.trajectoryFile), AlignMode::Se3).stats.rmse;
+  std::printf("7scenes-a every 15th frame: off %zu/%zu tracked, %zu resets, ATE %.4f m; adaptive %zu/%zu, %zu "
+              "synthesized, ATE %.4f m\n",
+              off.tracked, off.frames, off.resets, ateOff, adaptive.tracked, adaptive.frames,
+              adaptive.synthesizedFrames, ateAdaptive);
+  EXPECT_EQ(adaptive.frames, 34u);
+  EXPECT_EQ(adaptive.tracked, adaptive.frames);
+  EXPECT_EQ(adaptive.resets, 0u);
+  EXPECT_GE(adaptive.tracked, off.tracked);
+  EXPECT_GT(adaptive.synthesizedFrames, 0u);
+  EXPECT_LT(ateAdaptive, 0.08) << "adaptive ATE " << ateAdaptive << " m (off: " << ateOff << " m)";
 }
