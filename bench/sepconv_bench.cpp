@@ -75,7 +75,7 @@ BENCHMARK(BM_SeparableConvNaive)->Arg(17)->Arg(25)->ArgName("K")->Unit(benchmark
 }  // namespace
 
 // The whole interpolator at 640x480 with the shipped model (network in OpenCV DNN + our kernel),
-// with and without the rotation pre-alignment; skipped when the model is not found.
+// with and without the rotation pre-alignment and depth; skipped when the model is not found.
 namespace {
 
 void BM_SepconvInterpolator(benchmark::State& state) {
@@ -98,10 +98,20 @@ void BM_SepconvInterpolator(benchmark::State& state) {
     in.camera = &cam;
     in.R_10 = Eigen::Matrix3d(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
   }
+  cv::Mat d0(480, 640, CV_32F), d1(480, 640, CV_32F);
+  if (state.range(1)) {  // RGB-D: depth through the same kernels
+    cv::randu(d0, 1.f, 4.f);
+    cv::randu(d1, 1.f, 4.f);
+    in.depth0 = d0, in.depth1 = d1;
+  }
   interp.interpolate(in);  // warm-up
   for (auto _ : state) benchmark::DoNotOptimize(interp.interpolate(in).image.data);
 }
-BENCHMARK(BM_SepconvInterpolator)->Arg(0)->Arg(1)->ArgName("prealign")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SepconvInterpolator)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"prealign", "depth"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // SepconvModel::synthesize at 640x480: OpenCV DNN forward + the separable convolution.
 void BM_SepconvNetwork(benchmark::State& state) {

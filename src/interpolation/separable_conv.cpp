@@ -242,23 +242,30 @@ void SeparableConv::applyDepth(const SeparableConvInput& in, float* out, float e
   const std::size_t Wp = std::size_t(W) + K - 1;
   tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
     std::vector<float>& buf = impl_->scratch.local();
-    buf.resize(std::size_t(4) * K * W);
+    buf.resize(std::size_t(4) * K * W + std::size_t(4) * K);
     float* rows[4];
     for (int m = 0; m < 4; ++m) rows[m] = buf.data() + std::size_t(m) * K * W;
+    float* taps = buf.data() + std::size_t(4) * K * W;  // kv0, kh0, kv1, kh1 of one pixel
+    std::vector<int> colBuf(K);
+    int* cols = colBuf.data();
     for (int y = r.begin(); y != r.end(); ++y) {
       for (int m = 0; m < 4; ++m)
         if (padded[m / 2]) impl_->res[m].row(*maps[m], K, y, rows[m]);
       for (int x = 0; x < W; ++x) {
-        // Largest positive tap weight over both inputs: the significance threshold is 5% of it.
-        float maxW = 0.f;
+        // this pixel's taps (contiguous), and the largest positive tap weight over both inputs:
+        // the significance threshold is 5% of it
+        float maxW = 0.f, mv[2] = {0.f, 0.f}, mh[2] = {0.f, 0.f};
         for (int n = 0; n < 2; ++n) {
           if (!padded[n]) continue;
-          float mv = 0.f, mh = 0.f;
+          float* v = taps + std::size_t(2 * n) * K;
+          float* h = v + K;
           for (int k = 0; k < K; ++k) {
-            mv = std::max(mv, rows[2 * n][std::size_t(k) * W + x]);
-            mh = std::max(mh, rows[2 * n + 1][std::size_t(k) * W + x]);
+            v[k] = rows[2 * n][std::size_t(k) * W + x];
+            h[k] = rows[2 * n + 1][std::size_t(k) * W + x];
+            mv[n] = std::max(mv[n], v[k]);
+            mh[n] = std::max(mh[n], h[k]);
           }
-          maxW = std::max(maxW, mv * mh);
+          maxW = std::max(maxW, mv[n] * mh[n]);
         }
         const float tau = 0.05f * maxW;
         double sumW = 0, sumWD = 0;
@@ -266,14 +273,22 @@ void SeparableConv::applyDepth(const SeparableConvInput& in, float* out, float e
         if (maxW > 0.f) {
           for (int n = 0; n < 2; ++n) {
             if (!padded[n]) continue;
-            const float* kv = rows[2 * n];
-            const float* kh = rows[2 * n + 1];
+            const float* v = taps + std::size_t(2 * n) * K;
+            const float* h = v + K;
+            // a tap can only be significant where its row weight times the largest column weight
+            // is (and vice versa): only those rows and columns are visited (rounding is monotonic,
+            // so this drops no tap the full loop would keep)
+            int nj = 0;
+            for (int j = 0; j < K; ++j)
+              if (h[j] > 0.f && h[j] * mv[n] >= tau) cols[nj++] = j;
+            if (nj == 0) continue;
             for (int i = 0; i < K; ++i) {
-              const float wv = kv[std::size_t(i) * W + x];
-              if (wv <= 0.f) continue;
+              const float wv = v[i];
+              if (wv <= 0.f || wv * mh[n] < tau) continue;
               const float* prow = padded[n] + (std::size_t(y) + i) * Wp + x;
-              for (int j = 0; j < K; ++j) {
-                const float w = wv * kh[std::size_t(j) * W + x];
+              for (int c = 0; c < nj; ++c) {
+                const int j = cols[c];
+                const float w = wv * h[j];
                 if (w < tau || w <= 0.f) continue;
                 const float d = prow[j];
                 if (!(d > 0.f)) continue;
