@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "eval/ate.hpp"
 #include "eval/report.hpp"
+#include "eval/rpe.hpp"
 #include "interpolation/interpolator.hpp"
 #include "interpolation/scheduler.hpp"
 #include "io/trajectory.hpp"
@@ -48,6 +49,7 @@ struct Row {
   AteResult ate;
   double commonRmse = 0;
   std::size_t commonFrames = 0;
+  double commonRpeRotDeg = 0;  // RPE rotation (rmse, deg) between consecutive common frames
 };
 
 long long stampKey(double t) { return std::llround(t * 1e6); }
@@ -146,23 +148,27 @@ int runDemo(const DemoOptions& o) {
       for (const auto& p : estimates[r.policy])
         if (common.count(stampKey(p.timestamp))) e.push_back(p);
       r.commonFrames = e.size();
-      r.commonRmse = e.size() >= 3 ? computeAte(gt, e, align).stats.rmse : 0.0;
+      if (e.size() >= 3) {
+        const AteResult a = computeAte(gt, e, align);
+        r.commonRmse = a.stats.rmse;
+        r.commonRpeRotDeg = computeRpe(gt, e, a.matches).rotationDeg.rmse;
+      }
       rows.push_back(std::move(r));
     }
     std::printf("\n");
   }
 
   std::printf("%-10s %5s %10s %5s %7s %11s %10s %16s %12s %9s\n", "policy", "seed", "tracked", "lost", "resets",
-              "synthesized", "ATE rmse", "ATE common (n)", "ATE max", "track ms");
+              "synthesized", "ATE rmse", "ATE common (n)", "RPE rot", "track ms");
   for (const auto& r : rows)
-    std::printf("%-10s %5llu %6zu/%-3zu %5zu %7zu %11zu %8.4f m %8.4f m (%3zu) %10.4f m %9.1f\n", r.policy.c_str(),
+    std::printf("%-10s %5llu %6zu/%-3zu %5zu %7zu %11zu %8.4f m %8.4f m (%3zu) %8.3f deg %9.1f\n", r.policy.c_str(),
                 static_cast<unsigned long long>(r.seed), r.run.tracked, r.run.frames, r.run.lost, r.run.resets,
-                r.run.synthesizedFrames, r.ate.stats.rmse, r.commonRmse, r.commonFrames, r.ate.stats.max,
+                r.run.synthesizedFrames, r.ate.stats.rmse, r.commonRmse, r.commonFrames, r.commonRpeRotDeg,
                 r.run.trackingMs.median);
   if (o.seeds.size() > 1) {
     std::printf("mean over %zu seeds:\n", o.seeds.size());
     for (const auto& policy : o.policies) {
-      double tracked = 0, frames = 0, lost = 0, resets = 0, synth = 0, ate = 0, common = 0, n = 0;
+      double tracked = 0, frames = 0, lost = 0, resets = 0, synth = 0, ate = 0, common = 0, rpe = 0, n = 0;
       for (const auto& r : rows)
         if (r.policy == policy) {
           tracked += r.run.tracked;
@@ -172,16 +178,18 @@ int runDemo(const DemoOptions& o) {
           synth += r.run.synthesizedFrames;
           ate += r.ate.stats.rmse;
           common += r.commonRmse;
+          rpe += r.commonRpeRotDeg;
           ++n;
         }
-      std::printf("%-10s %5s %6.1f/%-3.0f %5.1f %7.1f %11.1f %8.4f m %8.4f m\n", policy.c_str(), "mean", tracked / n,
-                  frames / n, lost / n, resets / n, synth / n, ate / n, common / n);
+      std::printf("%-10s %5s %6.1f/%-3.0f %5.1f %7.1f %11.1f %8.4f m %8.4f m       %8.3f deg\n", policy.c_str(), "mean",
+                  tracked / n, frames / n, lost / n, resets / n, synth / n, ate / n, common / n, rpe / n);
     }
   }
   std::printf("(off: the ORB-SLAM2 baseline; paper: one synthesized frame after a frame that rotated more than\n"
               " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
               " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
-              " them. ATE common: over the frames every policy tracked. Interpolator: %s)\n",
+              " them. ATE common: over the frames every policy tracked; RPE rot: rotation error between consecutive\n"
+              " ones of those frames. Interpolator: %s)\n",
               o.interpolator.c_str());
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
