@@ -25,7 +25,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   auto beta = std::make_shared<double>(-1), betaPs = std::make_shared<double>(-1);
   auto maxInterp = std::make_shared<int>(-1);
   auto allowKf = std::make_shared<std::string>();
-  app->add_option("--interp", *policy, "Interpolation policy off|paper|always|adaptive (default: settings, else off)");
+  app->add_option("--interp", *policy, "Interpolation policy off|paper|always|adaptive (default: settings, else adaptive)");
   app->add_option("--interpolator", *interp, "blend|flow|sepconv (default: settings, else flow)");
   app->add_option("--beta", *beta, "Rotation threshold, rad per frame (default: Interpolation.beta, 0.03)");
   app->add_option("--beta-per-second", *betaPs, "Rotation threshold in rad/s (replaces --beta)");

@@ -40,7 +40,7 @@ nlohmann::json toJson(const TimingStats& t) {
 InterpolationConfig interpolationConfig(const Settings& settings, const RunOptions& o) {
   InterpolationConfig c;
   const InterpolationSettings& in = settings.interpolation;
-  std::string policy = o.policy ? *o.policy : (in.policy.empty() ? "off" : in.policy);
+  std::string policy = o.policy ? *o.policy : (in.policy.empty() ? "adaptive" : in.policy);
   c.scheduler.policy = parseInterpolationPolicy(policy);
   c.interpolator = o.interpolator ? *o.interpolator : (in.interpolator.empty() ? "flow" : in.interpolator);
   const auto& names = interpolatorNames();
