@@ -53,4 +53,8 @@ bool InterpolationScheduler::collapsed(int inliers, int lastInliers) const {
   return inliers < options_.minInliers || (lastInliers > 0 && inliers < options_.collapseRatio * lastInliers);
 }
 
+bool InterpolationScheduler::implausible(const SE3& predicted, const SE3& tracked) const {
+  return rotationAngle(tracked.R * predicted.R.transpose()) > options_.implausibleRotation;
+}
+
 }  // namespace interpslam

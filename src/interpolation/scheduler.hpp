@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/se3.hpp"
 #include "interpolation/rotation_detector.hpp"
 
 namespace interpslam {
@@ -30,6 +31,11 @@ struct SchedulerOptions {
   std::vector<int> retrySchedule = {1, 2, 4};  // adaptive: synthesized frames tried after a failure
   double collapseRatio = 0.25;                // inliers below this fraction of the last real frame's: collapse
   int minInliers = 30;
+  // Every policy: a real frame tracked after synthesized frames whose rotation differs from the
+  // constant-velocity prediction by more than this (rad) is not believed (a 29-degree surprise
+  // within one frame interval is a wrong pose, not a camera): the attempt counts as failed, and
+  // the frame is retried (adaptive) or tracked directly as without interpolation.
+  double implausibleRotation = 0.5;
 };
 
 class InterpolationScheduler {
@@ -46,6 +52,9 @@ class InterpolationScheduler {
   std::vector<int> retries(int plannedFrames) const;
   // Whether a tracked real frame counts as failed: its inliers collapsed against the last one.
   bool collapsed(int inliers, int lastInliers) const;
+  // Whether a real frame's pose T_cw is too far in rotation from the predicted T_cw to be believed
+  // (more than implausibleRotation; every policy).
+  bool implausible(const SE3& predicted, const SE3& tracked) const;
 
  private:
   SchedulerOptions options_;

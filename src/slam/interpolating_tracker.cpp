@@ -49,6 +49,14 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
   return a;
 }
 
+bool InterpolatingTracker::acceptable(const Attempt& a, RealFrameReport& report) const {
+  if (!a.ok || scheduler_.collapsed(a.real.inliers, lastInliers_)) return false;
+  if (a.synthetic.empty() || !a.real.T_cw || !prevPose_ || !realVelocity_) return true;
+  if (!scheduler_.implausible((*realVelocity_) * (*prevPose_), *a.real.T_cw)) return true;
+  ++report.implausible;
+  return false;
+}
+
 RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Mat& depth, double timestamp) {
   RealFrameReport report;
   Tracking& tracking = system_.tracking();
@@ -67,12 +75,12 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
     const Tracking::Snapshot snap = tracking.snapshot();
     tracking.setAllowReset(false);
     accepted = attempt(planned, image, depth, timestamp, true, report);
-    bool good = accepted.ok && !scheduler_.collapsed(accepted.real.inliers, lastInliers_);
+    bool good = acceptable(accepted, report);
     for (std::size_t k = 0; !good && k < retries.size(); ++k) {
       tracking.restore(snap);
       Attempt a = attempt(retries[k], image, depth, timestamp, false, report);
       report.retried = true;
-      if (a.ok && !scheduler_.collapsed(a.real.inliers, lastInliers_)) {
+      if (acceptable(a, report)) {
         accepted = a;
         good = true;
       }

@@ -35,6 +35,7 @@ struct RealFrameReport {
   int synthesizedTotal = 0;        // in all attempts
   int attempts = 0;                // tracking attempts (1 without retries)
   bool retried = false;
+  int implausible = 0;             // attempts thrown away for an implausible rotation
   double interpolationMs = 0;      // time spent synthesizing (all attempts)
   std::vector<FrameResult> syntheticResults;  // accepted attempt
 };
@@ -55,6 +56,9 @@ class InterpolatingTracker {
     FrameResult real;
     std::vector<FrameResult> synthetic;
   };
+  // Whether the real frame of an attempt is believed: tracked, inliers not collapsed, rotation not
+  // implausibly far from the prediction.
+  bool acceptable(const Attempt& a, RealFrameReport& report) const;
   Attempt attempt(int n, const cv::Mat& image, const cv::Mat& depth, double timestamp, bool hint,
                   RealFrameReport& report);
 

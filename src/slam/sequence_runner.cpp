@@ -130,6 +130,7 @@ RunSummary runSequence(const RunOptions& o) {
     s.synthesizedAccepted += rep.synthesized;
     s.framesInterpolated += rep.fired;
     s.retried += rep.retried;
+    s.implausible += rep.implausible;
     interpMs += rep.interpolationMs;
     ++s.frames;
     if (r.tracked) {
@@ -161,6 +162,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"synthesized_total", rep.synthesizedTotal},
                         {"attempts", rep.attempts},
                         {"retried", rep.retried},
+                        {"implausible", rep.implausible},
                         {"interp_ms", rep.interpolationMs},
                         {"track_ms", r.trackMs},
                         {"extract_ms", r.extractMs}});
@@ -216,6 +218,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"synthesized_frames", s.synthesizedFrames},
         {"synthesized_accepted", s.synthesizedAccepted},
         {"retried_frames", s.retried},
+        {"implausible_attempts", s.implausible},
         {"ms_per_synthesized_frame", s.interpolationMsPerFrame},
         {"total_ms", interpMs}}},
       {"local_mapping",
@@ -249,9 +252,9 @@ std::string formatRunSummary(const RunSummary& s) {
   if (s.policy != "off") {
     std::snprintf(buf, sizeof buf,
                   "interpolation %s (%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
-                  "%zu retried, %.1f ms per synthesized frame\n",
+                  "%zu retried, %zu implausible poses refused, %.1f ms per synthesized frame\n",
                   s.policy.c_str(), s.interpolator.c_str(), s.beta, s.framesInterpolated, s.synthesizedFrames,
-                  s.synthesizedAccepted, s.retried, s.interpolationMsPerFrame);
+                  s.synthesizedAccepted, s.retried, s.implausible, s.interpolationMsPerFrame);
     os << buf;
   } else {
     os << "interpolation off\n";

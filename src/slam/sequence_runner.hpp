@@ -54,7 +54,7 @@ struct RunSummary {
   double wallSeconds = 0, fps = 0;
   std::string policy, interpolator;
   double beta = 0;
-  std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0;
+  std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   double interpolationMsPerFrame = 0;
   std::filesystem::path trajectoryFile, keyFramesFile, statsFile;
 };

@@ -56,6 +56,7 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   EXPECT_EQ(j["mode"], "rgbd");
   EXPECT_EQ(j["interpolation"]["policy"], "adaptive");  // the default; slow-pan never needs it
   EXPECT_EQ(j["interpolation"]["synthesized_frames"], 0);
+  EXPECT_EQ(j["interpolation"]["implausible_attempts"], 0);
   for (const char* k : {"median", "mean", "p95", "max"}) EXPECT_TRUE(j["tracking_ms"].contains(k)) << k;
   EXPECT_EQ(j["per_frame"].size(), 40u);
   // the evaluation reads what run wrote

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "interpolation/rotation_detector.hpp"
 #include "interpolation/scheduler.hpp"
 #include "util/error.hpp"
@@ -56,4 +58,20 @@ TEST(Scheduler, PoliciesPlanAsDocumented) {
 TEST(Scheduler, ParseNames) {
   for (const char* n : {"off", "paper", "always", "adaptive"}) EXPECT_EQ(toString(parseInterpolationPolicy(n)), n);
   EXPECT_THROW(parseInterpolationPolicy("sometimes"), Error);
+}
+
+TEST(Scheduler, ImplausibleRotationAgainstThePrediction) {
+  InterpolationScheduler s(SchedulerOptions{});  // implausibleRotation 0.5 rad, every policy
+  const SE3 predicted{Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(0.1, 0, 0)};
+  auto turned = [&](double a) {
+    return SE3{Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix() * predicted.R, predicted.t};
+  };
+  EXPECT_FALSE(s.implausible(predicted, predicted));
+  EXPECT_FALSE(s.implausible(predicted, turned(0.45)));  // a sudden turn of 0.45 rad/frame is still believed
+  EXPECT_TRUE(s.implausible(predicted, turned(0.55)));
+  EXPECT_TRUE(s.implausible(predicted, turned(-0.9)));  // the wrong pose measured on sharp spin (frame 178)
+  SchedulerOptions o;
+  o.policy = InterpolationPolicy::Always;
+  o.implausibleRotation = 1.0;
+  EXPECT_FALSE(InterpolationScheduler(o).implausible(predicted, turned(0.9)));
 }
