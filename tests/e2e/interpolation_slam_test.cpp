@@ -28,10 +28,10 @@ struct BrokenInterpolator : Interpolator {
   }
 };
 
-PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken = false) {
+PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken = false, bool rgbd = true) {
   Settings s = settingsFor(sc);
   SystemOptions so;
-  so.rgbd = true;
+  so.rgbd = rgbd;
   so.sequential = true;
   System sys(s, so);
   InterpolationConfig ic;
@@ -43,7 +43,7 @@ PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken 
   PolicyRun out;
   for (int i = 0; i < sc.frames(); ++i) {
     RenderedImage img = sc.renderFrame(i);
-    RealFrameReport r = tracker.process(img.colour, img.depth, gt[i].timestamp);
+    RealFrameReport r = tracker.process(img.colour, rgbd ? img.depth : cv::Mat(), gt[i].timestamp);
     out.tracked += r.result.tracked;
     out.lost += r.result.state == TrackingState::Lost;
     out.resets += r.result.reset;
@@ -137,9 +137,13 @@ TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
   o.height = 240;
   o.seed = 3;
   Scenario sc(ScenarioKind::SlowPan, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
   PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
   EXPECT_EQ(adaptive.tracked, 60u);
   EXPECT_LE(adaptive.synthesized, 3u);
+  // and the accuracy stays the baseline's (target: within 5 %)
+  const auto [ateOff, ateAdaptive] = commonAte(sc.groundTruth(), off.estimate, adaptive.estimate);
+  EXPECT_LE(ateAdaptive, 1.05 * ateOff) << "adaptive " << ateAdaptive << " m vs off " << ateOff << " m";
 }
 
 TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
@@ -158,4 +162,25 @@ TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
     EXPECT_EQ(r.resets, 0u) << toString(p);
     if (p == InterpolationPolicy::Always) EXPECT_GT(r.synthesized, 20u);
   }
+}
+
+TEST(InterpolationSlam, MonocularStreetTurnAdaptiveTracksThrough) {
+  // a car camera at 10 Hz: 40 m straight, then a 90-degree corner with the yaw rate ramping to
+  // 0.15 rad/frame (frames 50-77), then straight on; monocular, local mapping inline
+  ScenarioOptions o;
+  o.frames = 90;
+  o.width = 620;
+  o.height = 188;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::StreetTurns, o);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive, false, /*rgbd=*/false);
+  EXPECT_GE(adaptive.tracked, 88u) << "adaptive tracked " << adaptive.tracked << " of 90";
+  EXPECT_EQ(adaptive.lost, 0u);
+  EXPECT_EQ(adaptive.resets, 0u);
+  EXPECT_GT(adaptive.synthesized, 10u) << "the corner should fire the interpolation";
+  AteResult ate = computeAte(sc.groundTruth(), adaptive.estimate, AlignMode::Sim3);
+  const double path = pathLength(sc);
+  std::printf("street-turns corner, monocular: %zu/90 tracked, %zu synthesized, ATE %.3f m over %.1f m\n",
+              adaptive.tracked, adaptive.synthesized, ate.stats.rmse, path);
+  EXPECT_LT(ate.stats.rmse, 0.01 * path);
 }
