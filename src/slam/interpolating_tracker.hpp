@@ -4,7 +4,10 @@
 // policy how many frames to synthesize before the next real frame, makes them with the
 // interpolator and tracks them, then the real frame; with the adaptive policy a real frame that
 // fails (or whose inliers collapse) is retried from the last tracked real frame through 1, 2, 4
-// synthesized frames. The motion model is kept per real-frame interval and scaled to each step.
+// synthesized frames. With every policy, an attempt whose synthesized frame fails, whose real
+// frame fails, or whose real frame lands more than SchedulerOptions::implausibleRotation from the
+// constant-velocity prediction is thrown away, and the real frame is then tracked directly, as
+// without interpolation. The motion model is kept per real-frame interval and scaled to each step.
 // Synthesized frames never reach the trajectory.
 #include <memory>
 #include <optional>
