@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
@@ -95,6 +96,29 @@ void composeWithHomography(const cv::Mat& r, const Eigen::Matrix3d& H, cv::Mat& 
       const double qx = (H(0, 0) * px + H(0, 1) * py + H(0, 2)) / w;
       const double qy = (H(1, 0) * px + H(1, 1) * py + H(1, 2)) / w;
       o[x] = cv::Vec2f(static_cast<float>(qx - x), static_cast<float>(qy - y));
+    }
+  });
+}
+
+// The flow that reaches, at the fraction `frac` of the way, where a rotation puts a pixel: x moves
+// to Ht(x + frac r(x)), with r(x) = Hinv(x + F(x)) - x the residual the full flow F has beyond the
+// rotation homography H; out(x) = (that position - x) / frac.
+void rotationEffectiveFlow(const cv::Mat& F, const Eigen::Matrix3d& Hinv, const Eigen::Matrix3d& Ht, float frac,
+                           cv::Mat& out) {
+  out.create(F.size(), CV_32FC2);
+  auto apply = [](const Eigen::Matrix3d& M, double x, double y, double& ox, double& oy) {
+    const double w = M(2, 0) * x + M(2, 1) * y + M(2, 2);
+    ox = (M(0, 0) * x + M(0, 1) * y + M(0, 2)) / w;
+    oy = (M(1, 0) * x + M(1, 1) * y + M(1, 2)) / w;
+  };
+  parallelRows(F.rows, [&](int y) {
+    const cv::Vec2f* f = F.ptr<cv::Vec2f>(y);
+    cv::Vec2f* o = out.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < F.cols; ++x) {
+      double rx, ry, px, py;
+      apply(Hinv, x + f[x][0], y + f[x][1], rx, ry);  // x + r
+      apply(Ht, x + frac * (rx - x), y + frac * (ry - y), px, py);
+      o[x] = cv::Vec2f(static_cast<float>((px - x) / frac), static_cast<float>((py - y) / frac));
     }
   });
 }
@@ -196,14 +220,21 @@ std::optional<cv::Point2d> FlowInterpolator::globalShift(const std::optional<Eig
 
 std::optional<Eigen::Matrix3d> FlowInterpolator::priorHomography(const InterpolationInput& in) {
   const cv::Size size = grey0_.size();
+  priorIsRotation_ = false;
   std::optional<Eigen::Matrix3d> H;
   if (options_.useRotationHint && in.camera && in.R_10 && rotationAngle(*in.R_10) > options_.minHintAngle)
     H = rotationHomography(*in.camera, *in.R_10, size);
-  if (!options_.globalShift) return H;
+  if (!options_.globalShift) {
+    priorIsRotation_ = H.has_value();
+    return H;
+  }
   // without a hint: the global shift; with one: the shift that remains after it (a hint from a
   // motion model is wrong by the whole change of motion when a turn starts or stops)
   const std::optional<cv::Point2d> shift = globalShift(H);
-  if (!shift) return H;
+  if (!shift) {
+    priorIsRotation_ = H.has_value();
+    return H;
+  }
   Eigen::Matrix3d T = Eigen::Matrix3d::Identity();  // x1 = x0 + shift
   T(0, 2) = shift->x;
   T(1, 2) = shift->y;
@@ -252,10 +283,24 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
   const auto tFlow = Clock::now();
   consistencyError(f01_, f10_, err0_);
   consistencyError(f10_, f01_, err1_);
+  // where each pixel is at time t: along the flow (G = F), or, for a rotation hint, along the
+  // fractional rotation plus the fraction of the residual (options().rotationMidpoint)
+  const bool rotational = options_.rotationMidpoint && priorIsRotation_;
+  if (rotational) {
+    const Eigen::AngleAxisd aa(*in.R_10);
+    const Eigen::Matrix3d R_t0 = Eigen::AngleAxisd(aa.angle() * t, aa.axis()).toRotationMatrix();
+    const Eigen::Matrix3d R_t1 = R_t0 * in.R_10->transpose();
+    const cv::Size size(W, H);
+    const Eigen::Matrix3d H10 = rotationHomography(*in.camera, *in.R_10, size);
+    rotationEffectiveFlow(f01_, H10.inverse(), rotationHomography(*in.camera, R_t0, size), t, g01_);
+    rotationEffectiveFlow(f10_, H10, rotationHomography(*in.camera, R_t1, size), s, g10_);
+  }
+  const cv::Mat& g01m = rotational ? g01_ : f01_;
+  const cv::Mat& g10m = rotational ? g10_ : f10_;
   std::vector<std::uint64_t>& z0 = z0_;
   std::vector<std::uint64_t>& z1 = z1_;
-  tbb::parallel_invoke([&] { splat(f01_, t, err0_, withDepth ? in.depth0 : cv::Mat(), z0); },
-                       [&] { splat(f10_, s, err1_, withDepth ? in.depth1 : cv::Mat(), z1); });
+  tbb::parallel_invoke([&] { splat(g01m, t, err0_, withDepth ? in.depth0 : cv::Mat(), z0); },
+                       [&] { splat(g10m, s, err1_, withDepth ? in.depth1 : cv::Mat(), z1); });
   const auto tSplat = Clock::now();
 
   // Per target pixel: where to sample each image, the weights, and the flow (F01 form) for holes.
@@ -265,6 +310,8 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
   std::atomic<bool> anyHole{false};
   const cv::Vec2f* F01 = f01_.ptr<cv::Vec2f>();
   const cv::Vec2f* F10 = f10_.ptr<cv::Vec2f>();
+  const cv::Vec2f* G01 = g01m.ptr<cv::Vec2f>();
+  const cv::Vec2f* G10 = g10m.ptr<cv::Vec2f>();
   const float* E0 = err0_.ptr<float>();
   const float* E1 = err1_.ptr<float>();
   parallelRows(H, [&](int y) {
@@ -278,7 +325,7 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
       bool use0 = z0[i] != kEmpty, use1 = z1[i] != kEmpty;
       const int s0 = use0 ? keyIndex(z0[i]) : 0, s1 = use1 ? keyIndex(z1[i]) : 0;
-      const cv::Vec2f f = F01[s0], g = F10[s1];
+      const cv::Vec2f f = F01[s0], g = F10[s1], gf = G01[s0], gg = G10[s1];
       if (use0 && use1) {
         bool same, prefer0;
         const float d0 = withDepth ? in.depth0.ptr<float>()[s0] : 0.f;
@@ -293,19 +340,21 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
         if (!same) (prefer0 ? use1 : use0) = false;
       }
       hole[x] = 0;
+      // sample positions: image0 at x - t G01 (its source), image1 at that source + F01 (with G = F:
+      // x + (1 - t) F01), and likewise from image1's side
       if (use0 && use1) {
-        m0[x] = cv::Vec2f(x - t * f[0], y - t * f[1]);
-        m1[x] = cv::Vec2f(x - s * g[0], y - s * g[1]);
+        m0[x] = cv::Vec2f(x - t * gf[0], y - t * gf[1]);
+        m1[x] = cv::Vec2f(x - s * gg[0], y - s * gg[1]);
         w[x] = cv::Vec2f(s, t);
         ft[x] = f;
       } else if (use0) {
-        m0[x] = cv::Vec2f(x - t * f[0], y - t * f[1]);
-        m1[x] = cv::Vec2f(x + s * f[0], y + s * f[1]);
+        m0[x] = cv::Vec2f(x - t * gf[0], y - t * gf[1]);
+        m1[x] = cv::Vec2f(x - t * gf[0] + f[0], y - t * gf[1] + f[1]);
         w[x] = cv::Vec2f(s, consistent(E0[s0], f) ? t : 0.f);
         ft[x] = f;
       } else if (use1) {
-        m1[x] = cv::Vec2f(x - s * g[0], y - s * g[1]);
-        m0[x] = cv::Vec2f(x + t * g[0], y + t * g[1]);
+        m1[x] = cv::Vec2f(x - s * gg[0], y - s * gg[1]);
+        m0[x] = cv::Vec2f(x - s * gg[0] + g[0], y - s * gg[1] + g[1]);
         w[x] = cv::Vec2f(consistent(E1[s1], g) ? s : 0.f, t);
         ft[x] = -g;
       } else {

@@ -57,6 +57,11 @@ struct FlowInterpolatorOptions {
   double consistencyRel = 0.05;      // ... plus this fraction of the flow length
   double depthAgreeRel = 0.05;       // bilinear depth neighbours must agree within this fraction
   double depthSameRel = 0.10;        // two depths within this fraction are the same surface
+  // With a rotation hint (not corrected by a global shift): each pixel goes to time t along the
+  // fractional rotation K exp(t log R) K^-1 plus t of its residual flow, instead of linearly along
+  // the flow (the linear midpoint of a rotation is up to 6 px off at the image edge at 0.2 rad).
+  // Off by default until measured inside SLAM runs.
+  bool rotationMidpoint = false;
 };
 
 // The homography of a pure rotation x_1 = R_10 x_0: H = K R_10 K^-1 maps a pixel of view 0 to the
@@ -99,6 +104,8 @@ class FlowInterpolator : public Interpolator {
   std::vector<std::uint64_t> z0_, z1_;  // z-buffers of the splats: (priority bits << 32) | source index
   cv::Mat map0_, map1_, weights_, flowT_, holes_, dist_, labels_, sample0_, sample1_;
   FlowTimings timings_;
+  cv::Mat g01_, g10_;             // effective flows at time t (rotationMidpoint)
+  bool priorIsRotation_ = false;  // the last prior was the rotation hint alone (no shift correction)
 };
 
 }  // namespace interpslam

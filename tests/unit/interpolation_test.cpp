@@ -119,6 +119,31 @@ TEST(Interpolation, RotationHintKeepsVeryFastRotationAccurate) {
   EXPECT_GT(p.flow, p.disOnly + 5.0) << "global shift " << p.flow << " dB vs DIS alone " << p.disOnly;
 }
 
+TEST(Interpolation, RotationMidpointAtLargeRotation) {
+  // the middle view of a rotation is K exp(0.5 log R) K^-1, not the linear midpoint of K R K^-1
+  for (double rate : {0.10, 0.20}) {
+    const Scenario& sc = spin(rate);
+    const Triple tr = renderTriple(sc, kFastFrame);
+    InterpolationInput in = inputOf(tr, 0.5);
+    in.camera = &sc.camera();
+    in.R_10 = relativeRotation(sc, kFastFrame, kFastFrame + 1);
+    FlowInterpolatorOptions rot;
+    rot.rotationMidpoint = true;
+    const double linear = psnr(FlowInterpolator().interpolate(in).image, tr.mid.colour);
+    const double rotational = psnr(FlowInterpolator(rot).interpolate(in).image, tr.mid.colour);
+    in.t = 0.25;
+    const RenderedImage quarter = sc.renderAt(kFastFrame + 0.25);
+    const double linearQ = psnr(FlowInterpolator().interpolate(in).image, quarter.colour);
+    const double rotationalQ = psnr(FlowInterpolator(rot).interpolate(in).image, quarter.colour);
+    std::printf("%.2f rad/frame: PSNR at t = 0.5 linear %.2f dB, rotational %.2f dB; at t = 0.25 %.2f / %.2f dB\n", rate,
+                linear, rotational, linearQ, rotationalQ);
+    // measured: +2.2 / +1.6 dB at 0.10 rad/frame, +4.9 / +4.6 dB at 0.20
+    const double gain = rate > 0.15 ? 3.0 : 1.0;
+    EXPECT_GT(rotational, linear + gain) << rate;
+    EXPECT_GT(rotationalQ, linearQ + gain) << rate;
+  }
+}
+
 TEST(Interpolation, AWrongRotationHintIsCorrected) {
   // where a turn stops the motion model still predicts it: the hint is wrong by a whole frame's
   // rotation. The shift remaining after the hinted pre-alignment corrects it.
