@@ -60,8 +60,7 @@ struct FlowInterpolatorOptions {
   // With a rotation hint (not corrected by a global shift): each pixel goes to time t along the
   // fractional rotation K exp(t log R) K^-1 plus t of its residual flow, instead of linearly along
   // the flow (the linear midpoint of a rotation is up to 6 px off at the image edge at 0.2 rad).
-  // Off by default until measured inside SLAM runs.
-  bool rotationMidpoint = false;
+  bool rotationMidpoint = true;
 };
 
 // The homography of a pure rotation x_1 = R_10 x_0: H = K R_10 K^-1 maps a pixel of view 0 to the

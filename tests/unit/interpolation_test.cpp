@@ -127,13 +127,14 @@ TEST(Interpolation, RotationMidpointAtLargeRotation) {
     InterpolationInput in = inputOf(tr, 0.5);
     in.camera = &sc.camera();
     in.R_10 = relativeRotation(sc, kFastFrame, kFastFrame + 1);
-    FlowInterpolatorOptions rot;
+    FlowInterpolatorOptions rot, lin;
     rot.rotationMidpoint = true;
-    const double linear = psnr(FlowInterpolator().interpolate(in).image, tr.mid.colour);
+    lin.rotationMidpoint = false;
+    const double linear = psnr(FlowInterpolator(lin).interpolate(in).image, tr.mid.colour);
     const double rotational = psnr(FlowInterpolator(rot).interpolate(in).image, tr.mid.colour);
     in.t = 0.25;
     const RenderedImage quarter = sc.renderAt(kFastFrame + 0.25);
-    const double linearQ = psnr(FlowInterpolator().interpolate(in).image, quarter.colour);
+    const double linearQ = psnr(FlowInterpolator(lin).interpolate(in).image, quarter.colour);
     const double rotationalQ = psnr(FlowInterpolator(rot).interpolate(in).image, quarter.colour);
     std::printf("%.2f rad/frame: PSNR at t = 0.5 linear %.2f dB, rotational %.2f dB; at t = 0.25 %.2f / %.2f dB\n", rate,
                 linear, rotational, linearQ, rotationalQ);
