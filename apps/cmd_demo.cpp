@@ -39,6 +39,7 @@ struct DemoOptions {
   int blur = -1;        // -1: the scenario's demo default
   double noise = -1.0;  // -1: the scenario's demo default
   bool threaded = false;
+  std::string allowKeyframes;  // yes|no; empty: the settings' default
   bool quiet = false;
 };
 
@@ -57,6 +58,8 @@ long long stampKey(double t) { return std::llround(t * 1e6); }
 int runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   if (o.frames != 0 && o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
+  if (!o.allowKeyframes.empty() && o.allowKeyframes != "yes" && o.allowKeyframes != "no")
+    throw Error("--allow-keyframes: expected yes or no, got '" + o.allowKeyframes + "'");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
   if (kind == ScenarioKind::SlowPan)
     throw Error("--scenario: the demo runs pioneer, spin (RGB-D) or street-turns (monocular)");
@@ -124,6 +127,7 @@ int runDemo(const DemoOptions& o) {
       ro.quiet = o.quiet;
       ro.policy = policy;
       ro.interpolator = o.interpolator;
+      if (!o.allowKeyframes.empty()) ro.allowKeyframes = o.allowKeyframes == "yes";
       std::printf("running SLAM (%s, interpolation %s) ...\n", street ? "monocular" : "RGB-D", policy.c_str());
       std::fflush(stdout);
       Row r;
@@ -189,8 +193,8 @@ int runDemo(const DemoOptions& o) {
               " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
               " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
               " them. ATE common: over the frames every policy tracked; RPE rot: rotation error between consecutive\n"
-              " ones of those frames. Interpolator: %s)\n",
-              o.interpolator.c_str());
+              " ones of those frames. Interpolator: %s; synthesized keyframes: %s)\n",
+              o.interpolator.c_str(), o.allowKeyframes.empty() ? "the settings' default" : o.allowKeyframes.c_str());
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
@@ -218,6 +222,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer, 2 for spin)");
   app->add_flag("--threaded", o->threaded,
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
+  app->add_option("--allow-keyframes", o->allowKeyframes,
+                  "yes|no: may synthesized frames become keyframes (default: the settings')");
   app->add_flag("--quiet", o->quiet, "No progress lines");
   cmds.push_back({app, [o] { return runDemo(*o); }});
 }

@@ -40,6 +40,7 @@ class Map {
   std::size_t numKeyFrames() const { return keyFrames_.size(); }
   std::size_t numMapPoints() const { return mapPoints_.size(); }
   std::uint64_t keyFramesCreated() const { return nextKeyFrameId_; }
+  std::uint64_t pointsCreated() const { return nextPointId_; }
   KeyFrame* origin() const { return origin_; }
 
   // Drops keyframes and points flagged bad from the active sets.

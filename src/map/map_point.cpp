@@ -16,13 +16,13 @@ void MapPoint::addObservation(KeyFrame* kf, int index) {
   numObservations += hasRightCoordinate(kf->uRight[index]) ? 2 : 1;
 }
 
-bool MapPoint::eraseObservation(KeyFrame* kf) {
+bool MapPoint::eraseObservation(KeyFrame* kf, bool cullWhenFew) {
   auto it = observations.find(kf);
   if (it == observations.end()) return false;
   numObservations -= hasRightCoordinate(kf->uRight[it->second]) ? 2 : 1;
   observations.erase(it);
   if (reference == kf) reference = observations.empty() ? nullptr : observations.begin()->first;
-  if (numObservations <= 2) {
+  if (numObservations <= (cullWhenFew ? 2 : 0)) {
     setBad();
     return true;
   }

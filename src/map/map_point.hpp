@@ -56,8 +56,9 @@ class MapPoint {
   std::uint64_t localBAForKF = UINT64_MAX;
 
   void addObservation(KeyFrame* kf, int index);
-  // Removes an observation; the point turns bad when it has 2 or fewer left. Returns true then.
-  bool eraseObservation(KeyFrame* kf);
+  // Removes an observation; the point turns bad when it has 2 or fewer left (with cullWhenFew;
+  // otherwise only when none is left). Returns true then.
+  bool eraseObservation(KeyFrame* kf, bool cullWhenFew = true);
   bool isObservedBy(const KeyFrame* kf) const;
   int indexIn(const KeyFrame* kf) const;  // -1 when not observed
   void computeDistinctiveDescriptor();

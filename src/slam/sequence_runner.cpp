@@ -178,6 +178,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.meanInliers = s.frames ? inliers / s.frames : 0;
   s.keyFrames = system.numKeyFrames();
   s.mapPoints = system.numMapPoints();
+  s.discardedKeyFrames = system.tracking().discardedKeyFrames();
   s.interpolationMsPerFrame = s.synthesizedFrames ? interpMs / s.synthesizedFrames : 0.0;
 
   // --- outputs (atomic)
@@ -219,6 +220,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"synthesized_accepted", s.synthesizedAccepted},
         {"retried_frames", s.retried},
         {"implausible_attempts", s.implausible},
+        {"discarded_keyframes", s.discardedKeyFrames},
         {"ms_per_synthesized_frame", s.interpolationMsPerFrame},
         {"total_ms", interpMs}}},
       {"local_mapping",
@@ -252,9 +254,10 @@ std::string formatRunSummary(const RunSummary& s) {
   if (s.policy != "off") {
     std::snprintf(buf, sizeof buf,
                   "interpolation %s (%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
-                  "%zu retried, %zu implausible poses refused, %.1f ms per synthesized frame\n",
+                  "%zu retried, %zu implausible poses refused, %zu keyframes of refused attempts taken out, "
+                  "%.1f ms per synthesized frame\n",
                   s.policy.c_str(), s.interpolator.c_str(), s.beta, s.framesInterpolated, s.synthesizedFrames,
-                  s.synthesizedAccepted, s.retried, s.implausible, s.interpolationMsPerFrame);
+                  s.synthesizedAccepted, s.retried, s.implausible, s.discardedKeyFrames, s.interpolationMsPerFrame);
     os << buf;
   } else {
     os << "interpolation off\n";

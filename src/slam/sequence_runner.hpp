@@ -55,6 +55,7 @@ struct RunSummary {
   std::string policy, interpolator;
   double beta = 0;
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
+  std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again
   double interpolationMsPerFrame = 0;
   std::filesystem::path trajectoryFile, keyFramesFile, statsFile;
 };

@@ -71,6 +71,7 @@ Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double tim
 FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic) {
   FrameResult r;
   auto t0 = std::chrono::steady_clock::now();
+  if (!synthetic) ++clock_;
   current_ = makeFrame(image, depth, timestamp, synthetic, r.extractMs);
   r.frameId = current_.id;
   r.timestamp = timestamp;
@@ -132,12 +133,12 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     lastKnownPose_ = current_.T_cw;
     relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
   } else {
-    if (state_ == TrackingState::Ok) lostSince_ = current_.id;
+    if (state_ == TrackingState::Ok) lostSince_ = clock_;
     state_ = TrackingState::Lost;
     velocity_.reset();
     current_.T_cw.reset();
     bool youngMap = map_.numKeyFrames() <= 5;
-    bool rgbdGiveUp = options_.rgbd && current_.id >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
+    bool rgbdGiveUp = options_.rgbd && clock_ >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
     if (allowReset_ && (youngMap || rgbdGiveUp)) {
       reset();
       r.reset = true;
@@ -169,7 +170,7 @@ bool Tracking::initializeRgbd(FrameResult&) {
   }
   mapper_.insertKeyFrame(kf);
   lastKeyFrame_ = referenceKF_ = current_.referenceKF = kf;
-  lastKeyFrameFrameId_ = current_.id;
+  lastKeyFrameClock_ = clock_;
   localKeyFrames_ = {kf};
   localPoints_ = map_.mapPoints();
   return true;
@@ -253,7 +254,7 @@ bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& poi
   mapper_.insertKeyFrame(kfIni);
   mapper_.insertKeyFrame(kfCur);
   lastKeyFrame_ = referenceKF_ = current_.referenceKF = kfCur;
-  lastKeyFrameFrameId_ = current_.id;
+  lastKeyFrameClock_ = clock_;
   localKeyFrames_ = {kfCur, kfIni};
   localPoints_ = map_.mapPoints();
   initFrame_.reset();
@@ -408,6 +409,7 @@ bool Tracking::relocalize(FrameResult& r) {
     r.matches = good;
     referenceKF_ = kf;
     lastRelocFrameId_ = current_.id;
+    lastRelocClock_ = clock_;
     return true;
   }
   return false;
@@ -546,7 +548,7 @@ bool Tracking::trackLocalMap(FrameResult& r) {
     }
   }
   r.inliers = matchesInliers_;
-  if (current_.id < lastRelocFrameId_ + static_cast<std::uint64_t>(maxFrames_) && matchesInliers_ < 50) return false;
+  if (clock_ < lastRelocClock_ + static_cast<std::uint64_t>(maxFrames_) && matchesInliers_ < 50) return false;
   return matchesInliers_ >= 30;
 }
 
@@ -554,7 +556,7 @@ bool Tracking::needNewKeyFrame() const {
   if (mapper_.stopped()) return false;
   if (current_.synthetic && !options_.syntheticKeyFrames) return false;
   const int nKFs = static_cast<int>(map_.numKeyFrames());
-  if (current_.id < lastRelocFrameId_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
+  if (clock_ < lastRelocClock_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
   int minObs = nKFs <= 2 ? 2 : 3;
   int refMatches = 0;
   {
@@ -575,8 +577,8 @@ bool Tracking::needNewKeyFrame() const {
   const bool needClose = options_.rgbd && trackedClose < 100 && nonTrackedClose > 70;
   double thRefRatio = options_.rgbd ? 0.75 : 0.9;
   if (nKFs < 2) thRefRatio = 0.4;
-  const bool c1a = current_.id >= lastKeyFrameFrameId_ + static_cast<std::uint64_t>(maxFrames_);
-  const bool c1b = current_.id >= lastKeyFrameFrameId_ + static_cast<std::uint64_t>(minFrames_) && idle;
+  const bool c1a = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(maxFrames_);
+  const bool c1b = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(minFrames_) && idle;
   const bool c1c = options_.rgbd && (matchesInliers_ < refMatches * 0.25 || needClose);
   const bool c2 = (matchesInliers_ < refMatches * thRefRatio || needClose) && matchesInliers_ > 15;
   if (!((c1a || c1b || c1c) && c2)) return false;
@@ -619,25 +621,49 @@ void Tracking::createNewKeyFrame() {
   }
   mapper_.insertKeyFrame(kf);
   lastKeyFrame_ = kf;
-  lastKeyFrameFrameId_ = current_.id;
+  lastKeyFrameClock_ = clock_;
 }
 
 Tracking::Snapshot Tracking::snapshot() const {
-  return {last_,           velocity_,          lastKnownPose_,     state_,        referenceKF_,
-          lastKeyFrame_,   lastKeyFrameFrameId_, lastRelocFrameId_, lostSince_, relative_.size(),
-          matchesInliers_};
+  return {last_,         velocity_,          lastKnownPose_,    state_,          referenceKF_,
+          lastKeyFrame_, lastKeyFrameClock_, lastRelocFrameId_, lastRelocClock_, lostSince_,
+          clock_,        relative_.size(),   matchesInliers_,   map_.keyFramesCreated(),
+          map_.pointsCreated()};
 }
 
 void Tracking::restore(const Snapshot& s) {
+  if (map_.keyFramesCreated() > s.keyFramesCreated) {
+    mapper_.runUntilIdle();  // nothing of the attempt may still be in local mapping's hands
+    std::unique_lock lock(map_.mutex());
+    for (KeyFrame* kf : map_.keyFrames())
+      if (kf->id >= s.keyFramesCreated && !kf->bad && !kf->origin) {
+        for (int i = 0; i < kf->size(); ++i) {
+          MapPoint* mp = kf->points[i];
+          if (!mp || mp->bad) continue;
+          if (mp->id >= s.pointsCreated) {
+            mp->setBad();
+          } else if (!mp->eraseObservation(kf, /*cullWhenFew=*/false)) {
+            mp->computeDistinctiveDescriptor();
+            mp->updateNormalAndDepth();
+          }
+          kf->points[i] = nullptr;
+        }
+        kf->setBad();
+        map_.eraseKeyFrame(kf);
+        ++discardedKeyFrames_;
+      }
+  }
   last_ = s.last;
   velocity_ = s.velocity;
   lastKnownPose_ = s.lastKnownPose;
   state_ = s.state;
   referenceKF_ = s.referenceKF;
   lastKeyFrame_ = s.lastKeyFrame;
-  lastKeyFrameFrameId_ = s.lastKeyFrameFrameId;
+  lastKeyFrameClock_ = s.lastKeyFrameClock;
   lastRelocFrameId_ = s.lastRelocFrameId;
+  lastRelocClock_ = s.lastRelocClock;
   lostSince_ = s.lostSince;
+  clock_ = s.clock;
   relative_.resize(std::min(relative_.size(), s.relativeCount));
   matchesInliers_ = s.matchesInliers;
   // points of the last frame may have been replaced or culled since the snapshot

@@ -84,18 +84,24 @@ class Tracking {
   const std::vector<RelativePose>& relativePoses() const { return relative_; }
 
   std::uint64_t resets() const { return resets_; }
+  // Keyframes taken out again by restore() (made during an attempt that the caller threw away).
+  std::uint64_t discardedKeyFrames() const { return discardedKeyFrames_; }
 
   // Tracking state between frames, so that a caller can try a frame (or a run of synthesized
-  // frames and the frame) and go back when the attempt fails. Restoring does not undo map changes:
-  // an attempt that made a keyframe keeps it (only possible with syntheticKeyFrames).
+  // frames and the frame) and go back when the attempt fails. Restoring takes the keyframes made
+  // since the snapshot out of the map again (a synthesized frame's with syntheticKeyFrames, or a
+  // real frame's whose pose the caller refused), with the points made since; older points only
+  // lose those observations. What local mapping already did with them (bundle adjustment of
+  // their neighbours) stays.
   struct Snapshot {
     Frame last;
     std::optional<SE3> velocity, lastKnownPose;
     TrackingState state;
     KeyFrame *referenceKF, *lastKeyFrame;
-    std::uint64_t lastKeyFrameFrameId, lastRelocFrameId, lostSince;
+    std::uint64_t lastKeyFrameClock, lastRelocFrameId, lastRelocClock, lostSince, clock;
     std::size_t relativeCount;
     int matchesInliers;
+    std::uint64_t keyFramesCreated, pointsCreated;
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& s);
@@ -141,14 +147,20 @@ class Tracking {
   std::optional<SE3> velocity_;
   KeyFrame* referenceKF_ = nullptr;
   KeyFrame* lastKeyFrame_ = nullptr;
-  std::uint64_t lastKeyFrameFrameId_ = 0;
-  std::uint64_t lastRelocFrameId_ = 0;
+  // Real frames seen so far: the clock of ORB-SLAM2's frame-count rules (a keyframe at the latest
+  // after maxFrames_ = one second of frames, no keyframe within a second of a relocalization,
+  // RGB-D re-initialization after a second lost). Synthesized frames do not advance it: counted,
+  // they made "a second" shorter by the number of frames synthesized per real frame.
+  std::uint64_t clock_ = 0;
+  std::uint64_t lastKeyFrameClock_ = 0;
+  std::uint64_t lastRelocFrameId_ = 0, lastRelocClock_ = 0;
   int matchesInliers_ = 0;
   std::vector<KeyFrame*> localKeyFrames_;
   std::vector<MapPoint*> localPoints_;
   std::vector<RelativePose> relative_;
   std::uint64_t resets_ = 0;
-  std::uint64_t lostSince_ = 0;
+  std::uint64_t discardedKeyFrames_ = 0;
+  std::uint64_t lostSince_ = 0;  // clock_ when tracking was lost
   std::optional<SE3> lastKnownPose_;
   bool allowReset_ = true;  // RGB-D re-initialization starts the new map here
   int maxFrames_ = 30, minFrames_ = 0;

@@ -41,6 +41,7 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --blur 0" + o, "--blur"},                  {"demo --noise -3" + o, "--noise"},
       {"demo --frames 10" + o, "--frames"},             {"demo --interpolator magic" + o, "--interpolator"},
       {"demo --scenario slow-pan" + o, "--scenario"},   {"demo --bogus" + o, "bogus"},
+      {"demo --allow-keyframes maybe" + o, "--allow-keyframes"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);

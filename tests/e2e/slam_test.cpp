@@ -2,6 +2,10 @@
 // the exact ground truth. Margins are set to catch regressions, not to flatter.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
 #include "eval/ate.hpp"
 #include "slam_support.hpp"
 
@@ -76,4 +80,82 @@ TEST(SlamE2E, MonocularRoomInitializesFromTwoViewsAndKeepsTracking) {
   EXPECT_EQ(run.tracked, 100u - *run.firstTracked);
   AteResult ate = computeAte(run.groundTruth, run.estimate, AlignMode::Sim3);
   EXPECT_LT(ate.stats.rmse, 0.015) << "ATE rmse " << ate.stats.rmse << " m";
+}
+
+TEST(SlamE2E, RestoringASnapshotTakesOutTheKeyFramesMadeSince) {
+  // a caller (the interpolating tracker) tries frames and throws the attempt away: keyframes made
+  // during the attempt must not stay in the map with a pose nobody believes
+  Scenario sc = slowPan(90);
+  Settings s = settingsFor(sc);
+  SystemOptions o;
+  o.sequential = true;
+  System system(s, o);
+  Trajectory gt = sc.groundTruth();
+  int i = 0;
+  for (; i < 20; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    ASSERT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+  const std::size_t keyFramesBefore = system.numKeyFrames();
+  const Tracking::Snapshot snap = system.tracking().snapshot();
+  // skip ahead until a frame makes a keyframe
+  bool made = false;
+  int j = i;
+  for (; j < 90 && !made; j += 3) {
+    RenderedImage img = sc.renderFrame(j);
+    made = system.track(img.colour, img.depth, gt[j].timestamp).newKeyFrame;
+  }
+  ASSERT_TRUE(made);
+  ASSERT_GT(system.numKeyFrames(), keyFramesBefore);
+  system.tracking().restore(snap);
+  EXPECT_EQ(system.numKeyFrames(), keyFramesBefore);
+  EXPECT_GE(system.tracking().discardedKeyFrames(), 1u);
+  for (const KeyFrame* kf : system.map().keyFrames()) EXPECT_FALSE(kf->bad);
+  // tracking goes on from the restored state, on the frame after the snapshot
+  for (; i < 40; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+  system.finish();
+  AteResult ate = computeAte(gt, system.trajectory(), AlignMode::Se3);
+  EXPECT_EQ(ate.matches.size(), 40u);
+  EXPECT_LT(ate.stats.rmse, 0.01);
+}
+
+TEST(SlamE2E, SynthesizedFramesDoNotShortenTheSecondOfTheFrameCountRules) {
+  // RGB-D re-initializes after a second (fps real frames) lost; synthesized frames between the
+  // lost real frames must not make that second shorter
+  Scenario sc = slowPan(300);
+  Settings s = settingsFor(sc);
+  const int fps = static_cast<int>(std::lround(s.fps));
+  ASSERT_GT(fps, 3);
+  SystemOptions o;
+  o.sequential = true;
+  System system(s, o);
+  Trajectory gt = sc.groundTruth();
+  int i = 0;
+  for (; i < sc.frames() && system.numKeyFrames() <= 5; ++i) {  // a young map would reset at once
+    RenderedImage img = sc.renderFrame(i);
+    ASSERT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+  ASSERT_GT(system.numKeyFrames(), 5u);
+  const cv::Mat blank(sc.camera().height, sc.camera().width, CV_8UC3, cv::Scalar(128, 128, 128));
+  const cv::Mat noDepth(sc.camera().height, sc.camera().width, CV_32F, cv::Scalar(0));
+  double t = gt[i - 1].timestamp;
+  int realLost = 0;
+  bool reset = false;
+  while (!reset && realLost < 3 * fps) {
+    for (int k = 0; k < 3 && !reset; ++k) {
+      t += 0.25 / fps;
+      reset = system.track(blank, noDepth, t, /*synthetic=*/true).reset;
+      EXPECT_FALSE(reset) << "a synthesized frame advanced the clock";
+    }
+    t += 0.25 / fps;
+    FrameResult r = system.track(blank, noDepth, t, /*synthetic=*/false);
+    EXPECT_FALSE(r.tracked);
+    ++realLost;
+    reset = r.reset;
+  }
+  EXPECT_TRUE(reset);
+  EXPECT_GE(realLost, fps);
 }
