@@ -23,7 +23,7 @@ struct InterpolationSettings {
   double beta = 0.03;                   // rad per frame (paper: 0.03 on KITTI)
   std::optional<double> betaPerSecond;  // rad/s; when set, beta = betaPerSecond / fps-derived interval
   int maxFrames = 4;                    // most synthesized frames between two real ones
-  bool allowKeyframes = false;          // may synthesized frames become keyframes
+  bool allowKeyframes = true;           // may synthesized frames become keyframes (README: measured)
   std::string policy;                   // off|paper|always|adaptive (empty: program default)
   std::string interpolator;             // blend|flow|sepconv (empty: program default)
 };

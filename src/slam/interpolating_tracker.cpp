@@ -22,7 +22,20 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
                                                             double timestamp, bool hint, RealFrameReport& report) {
   Attempt a;
   Tracking& tracking = system_.tracking();
-  if (realVelocity_) tracking.setVelocity(fractionOf(*realVelocity_, 1.0 / (n + 1)));
+  // The motion between the real frames that the synthesized frames split: the motion model's in
+  // the planned attempt (and when the real frame is tried directly); in a retry, where the motion
+  // model has just failed (a turn that started or stopped suddenly), the rotation measured from
+  // the two images, with the motion model's translation. It gives the interpolator its rotation
+  // hint and the tracker the motion prior of the first synthesized step.
+  std::optional<SE3> motion = realVelocity_;
+  if (!hint && n > 0) {
+    if (!imageRotationTried_) {
+      imageRotation_ = rotationFromImageShift(prevImage_, image, camera_);
+      imageRotationTried_ = true;
+    }
+    if (imageRotation_) motion = SE3(*imageRotation_, realVelocity_ ? realVelocity_->t : Eigen::Vector3d::Zero());
+  }
+  if (motion) tracking.setVelocity(fractionOf(*motion, 1.0 / (n + 1)));
   ++report.attempts;
   for (int j = 1; j <= n; ++j) {
     const double t = static_cast<double>(j) / (n + 1);
@@ -35,7 +48,7 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
     }
     in.t = t;
     in.camera = &camera_;
-    if (hint && realVelocity_) in.R_10 = realVelocity_->R;
+    if (motion && (hint || imageRotation_)) in.R_10 = motion->R;
     auto t0 = std::chrono::steady_clock::now();
     InterpolationOutput out = interpolator_->interpolate(in);
     report.interpolationMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -49,17 +62,21 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
   return a;
 }
 
-bool InterpolatingTracker::acceptable(const Attempt& a, RealFrameReport& report) const {
-  if (!a.ok || scheduler_.collapsed(a.real.inliers, lastInliers_)) return false;
-  if (a.synthetic.empty() || !a.real.T_cw || !prevPose_ || !realVelocity_) return true;
-  if (!scheduler_.implausible((*realVelocity_) * (*prevPose_), *a.real.T_cw)) return true;
-  ++report.implausible;
-  return false;
+InterpolatingTracker::Verdict InterpolatingTracker::judge(const Attempt& a, RealFrameReport& report) const {
+  if (!a.ok) return Verdict::Failed;
+  if (!a.synthetic.empty() && a.real.T_cw && prevPose_ && realVelocity_ &&
+      scheduler_.implausible((*realVelocity_) * (*prevPose_), *a.real.T_cw)) {
+    ++report.implausible;
+    return Verdict::Failed;
+  }
+  return scheduler_.collapsed(a.real.inliers, lastInliers_) ? Verdict::Collapsed : Verdict::Accepted;
 }
 
 RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Mat& depth, double timestamp) {
   RealFrameReport report;
   Tracking& tracking = system_.tracking();
+  imageRotationTried_ = false;
+  imageRotation_.reset();
   const bool trackingOk = tracking.state() == TrackingState::Ok && havePrev_ && prevPose_;
   const double dt = havePrev_ ? timestamp - prevTime_ : 0.0;
   // the paper's detection on the last two real frames; constant velocity predicts the same rotation
@@ -72,26 +89,53 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
   if (planned == 0 && retries.empty()) {
     accepted = attempt(0, image, depth, timestamp, true, report);
   } else {
+    // Attempts are tried from the same state; a real frame's keyframe waits until its attempt is
+    // accepted (a refused attempt leaves nothing in the map but its synthesized keyframes, which
+    // restore() takes out again).
     const Tracking::Snapshot snap = tracking.snapshot();
     tracking.setAllowReset(false);
+    tracking.setDeferRealKeyFrame(true);
+    // the best attempt whose real frame tracked but whose inliers fell below the collapse threshold
+    struct Candidate {
+      int n;
+      bool hint;
+      int inliers;
+    };
+    std::optional<Candidate> best;
+    bool bestIsCurrent = false;  // the best candidate is the attempt just run (nothing restored since)
+    auto consider = [&](const Attempt& a, int n, bool hint) {
+      const Verdict v = judge(a, report);
+      bestIsCurrent = false;
+      if (v == Verdict::Collapsed && (!best || a.real.inliers > best->inliers)) {
+        best = Candidate{n, hint, a.real.inliers};
+        bestIsCurrent = true;
+      }
+      return v == Verdict::Accepted;
+    };
     accepted = attempt(planned, image, depth, timestamp, true, report);
-    bool good = acceptable(accepted, report);
+    bool good = consider(accepted, planned, true);
     for (std::size_t k = 0; !good && k < retries.size(); ++k) {
       tracking.restore(snap);
       Attempt a = attempt(retries[k], image, depth, timestamp, false, report);
       report.retried = true;
-      if (acceptable(a, report)) {
-        accepted = a;
-        good = true;
-      }
+      good = consider(a, retries[k], false);
+      if (good || bestIsCurrent) accepted = std::move(a);
     }
-    tracking.setAllowReset(true);
-    if (!good) {
+    if (!good && best && !bestIsCurrent) {
+      // no attempt was convincing: the one that tracked with the most inliers (re-run)
+      tracking.restore(snap);
+      accepted = attempt(best->n, image, depth, timestamp, best->hint, report);
+    }
+    if (!good && (!best || !accepted.ok)) {
       // every attempt failed (with paper/always: a synthesized frame or the real frame after them
       // did not track): the frame is tracked (or lost) as without interpolation
       tracking.restore(snap);
+      tracking.setAllowReset(true);
       accepted = attempt(0, image, depth, timestamp, false, report);
     }
+    tracking.setAllowReset(true);
+    if (accepted.ok && system_.commitDeferredKeyFrame()) accepted.real.newKeyFrame = true;
+    tracking.setDeferRealKeyFrame(false);
   }
   report.result = accepted.real;
   report.synthesized = static_cast<int>(accepted.synthetic.size());

@@ -4,7 +4,9 @@
 // policy how many frames to synthesize before the next real frame, makes them with the
 // interpolator and tracks them, then the real frame; with the adaptive policy a real frame that
 // fails (or whose inliers collapse) is retried from the last tracked real frame through 1, 2, 4
-// synthesized frames. With every policy, an attempt whose synthesized frame fails, whose real
+// synthesized frames; a retry takes the rotation between the two real images from the images
+// themselves (rotationFromImageShift), as the interpolator's hint and the tracker's motion prior,
+// since the motion model has just been wrong. With every policy, an attempt whose synthesized frame fails, whose real
 // frame fails, or whose real frame lands more than SchedulerOptions::implausibleRotation from the
 // constant-velocity prediction is thrown away, and the real frame is then tracked directly, as
 // without interpolation. The motion model is kept per real-frame interval and scaled to each step.
@@ -17,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "interpolation/interpolator.hpp"
+#include "interpolation/rotation_detector.hpp"
 #include "interpolation/scheduler.hpp"
 #include "slam/system.hpp"
 
@@ -59,9 +62,12 @@ class InterpolatingTracker {
     FrameResult real;
     std::vector<FrameResult> synthetic;
   };
-  // Whether the real frame of an attempt is believed: tracked, inliers not collapsed, rotation not
-  // implausibly far from the prediction.
-  bool acceptable(const Attempt& a, RealFrameReport& report) const;
+  // Whether the real frame of an attempt is believed: tracked, rotation not implausibly far from
+  // the prediction (Failed otherwise), inliers not collapsed against the last real frame's
+  // (Collapsed: tracked, but worth retrying; the best such attempt is kept when nothing better
+  // comes).
+  enum class Verdict { Accepted, Collapsed, Failed };
+  Verdict judge(const Attempt& a, RealFrameReport& report) const;
   Attempt attempt(int n, const cv::Mat& image, const cv::Mat& depth, double timestamp, bool hint,
                   RealFrameReport& report);
 
@@ -75,6 +81,9 @@ class InterpolatingTracker {
   std::optional<SE3> prevPose_, prevPrevPose_;  // T_cw of the last two real frames, when both tracked
   std::optional<SE3> realVelocity_;             // T_prev * T_prevprev^-1 (per real interval)
   int lastInliers_ = 0;
+  // rotation between the previous and the current real image measured from the images (retries)
+  bool imageRotationTried_ = false;
+  std::optional<Eigen::Matrix3d> imageRotation_;
 };
 
 }  // namespace interpslam

@@ -25,6 +25,12 @@ FrameResult System::track(const cv::Mat& image, const cv::Mat& depth, double tim
   return r;
 }
 
+bool System::commitDeferredKeyFrame() {
+  const bool made = tracking_->commitDeferredKeyFrame();
+  if (made && options_.sequential) mapper_->runUntilIdle();
+  return made;
+}
+
 void System::finish() { mapper_->runUntilIdle(); }
 
 Trajectory System::trajectory() const {

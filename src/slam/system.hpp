@@ -15,7 +15,7 @@ struct SystemOptions {
   bool rgbd = true;
   bool sequential = false;
   std::uint64_t seed = 0;
-  bool syntheticKeyFrames = false;  // Interpolation.allowKeyframes
+  bool syntheticKeyFrames = true;  // Interpolation.allowKeyframes
 };
 
 class System {
@@ -26,6 +26,8 @@ class System {
   // image: grey or BGR; depth: CV_32F metres (RGB-D) or empty. Synthetic frames are tracked like
   // real ones but never appear in trajectory().
   FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic = false);
+  // Tracking::commitDeferredKeyFrame(), then (sequential) local mapping as after track().
+  bool commitDeferredKeyFrame();
   // Lets local mapping finish its queue (call before reading the final trajectory).
   void finish();
 

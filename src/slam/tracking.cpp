@@ -72,6 +72,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
   FrameResult r;
   auto t0 = std::chrono::steady_clock::now();
   if (!synthetic) ++clock_;
+  pendingKeyFrame_ = false;
   current_ = makeFrame(image, depth, timestamp, synthetic, r.extractMs);
   r.frameId = current_.id;
   r.timestamp = timestamp;
@@ -124,9 +125,13 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     // kept (as ORB-SLAM2 does) they pull the keyframe off in its first local BA
     dropOutliers();
     if (needNewKeyFrame()) {
-      std::unique_lock lock(map_.mutex());
-      createNewKeyFrame();
-      r.newKeyFrame = true;
+      if (deferRealKeyFrame_ && !synthetic) {
+        pendingKeyFrame_ = true;
+      } else {
+        std::unique_lock lock(map_.mutex());
+        createNewKeyFrame();
+        r.newKeyFrame = true;
+      }
     }
     r.tracked = true;
     r.T_cw = current_.T_cw;
@@ -631,7 +636,19 @@ Tracking::Snapshot Tracking::snapshot() const {
           map_.pointsCreated()};
 }
 
+bool Tracking::commitDeferredKeyFrame() {
+  if (!pendingKeyFrame_) return false;
+  pendingKeyFrame_ = false;
+  {
+    std::unique_lock lock(map_.mutex());
+    createNewKeyFrame();
+  }
+  last_ = current_;  // the next frame's projection search sees the keyframe's new points
+  return true;
+}
+
 void Tracking::restore(const Snapshot& s) {
+  pendingKeyFrame_ = false;
   if (map_.keyFramesCreated() > s.keyFramesCreated) {
     mapper_.runUntilIdle();  // nothing of the attempt may still be in local mapping's hands
     std::unique_lock lock(map_.mutex());

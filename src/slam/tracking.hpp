@@ -32,7 +32,7 @@ struct TrackingOptions {
   int minInitKeypoints = 100;    // monocular: keypoints needed to try initialization
   int minRgbdInitPoints = 300;   // RGB-D: keypoints with depth needed to initialize (ORB-SLAM2: 500 total)
   int relocalizationKeyFrames = 12;  // most recent keyframes tried when lost
-  bool syntheticKeyFrames = false;   // may synthesized frames become keyframes (Interpolation.allowKeyframes)
+  bool syntheticKeyFrames = true;    // may synthesized frames become keyframes (Interpolation.allowKeyframes)
 };
 
 // What happened to one frame.
@@ -107,6 +107,12 @@ class Tracking {
   void restore(const Snapshot& s);
   // While false, a failed frame does not reset the map (the caller may retry it).
   void setAllowReset(bool allow) { allowReset_ = allow; }
+  // While true, a real frame that should become a keyframe does not make it at once: the caller
+  // first decides whether it believes the frame's pose, then calls commitDeferredKeyFrame() (right
+  // after that frame's track(), before any other) or restores a snapshot, which drops it.
+  void setDeferRealKeyFrame(bool defer) { deferRealKeyFrame_ = defer; }
+  // Makes the keyframe the last real frame deferred; false when there was none.
+  bool commitDeferredKeyFrame();
 
  private:
   Frame makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic, double& extractMs);
@@ -162,7 +168,8 @@ class Tracking {
   std::uint64_t discardedKeyFrames_ = 0;
   std::uint64_t lostSince_ = 0;  // clock_ when tracking was lost
   std::optional<SE3> lastKnownPose_;
-  bool allowReset_ = true;  // RGB-D re-initialization starts the new map here
+  bool allowReset_ = true;
+  bool deferRealKeyFrame_ = false, pendingKeyFrame_ = false;  // RGB-D re-initialization starts the new map here
   int maxFrames_ = 30, minFrames_ = 0;
 
   // monocular initialization state

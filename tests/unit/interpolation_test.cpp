@@ -15,6 +15,7 @@
 #include "interpolation/blend_interpolator.hpp"
 #include "interpolation/flow_interpolator.hpp"
 #include "interpolation/interpolator.hpp"
+#include "interpolation/rotation_detector.hpp"
 #include "synth/scenario.hpp"
 #include "test_support.hpp"
 #include "util/error.hpp"
@@ -552,4 +553,37 @@ TEST(InterpolationCli, BadInputExitsWithCode2) {
 }
 
 }  // namespace
+}  // namespace interpslam
+
+namespace interpslam {
+
+TEST(RotationFromImages, MeasuresPanAndTiltWhereTheMotionModelIsWrong) {
+  // what a retry uses at a sudden onset or stop: the rotation between two real frames measured
+  // from the images; a fast spin frame (about 0.1 rad of yaw), a tilted pose, and no motion
+  const Scenario& sc = spin(0.10);
+  const Eigen::Matrix3d fast = relativeRotation(sc, kFastFrame, kFastFrame + 1);
+  ASSERT_GT(rotationAngle(fast), 0.08);
+  RenderedImage a = sc.renderAt(kFastFrame), b = sc.renderAt(kFastFrame + 1);
+  auto est = rotationFromImageShift(a.colour, b.colour, sc.camera());
+  ASSERT_TRUE(est);
+  EXPECT_LT(rotationAngle(est->transpose() * fast), 0.2 * rotationAngle(fast))
+      << "true " << rotationAngle(fast) << " rad, estimated " << rotationAngle(*est);
+
+  // pan and tilt together: the second view turned about the camera's x and y axes
+  const SE3 T0 = sc.poseAt(kSlowFrame);
+  const Eigen::Matrix3d R_01 = expSO3(Eigen::Vector3d(0.04, -0.07, 0));  // x_0 = R_01 x_1
+  const SE3 T1 = T0 * SE3(R_01, Eigen::Vector3d::Zero());
+  RenderedImage c = sc.renderPose(T0), d = sc.renderPose(T1);
+  est = rotationFromImageShift(c.colour, d.colour, sc.camera());
+  ASSERT_TRUE(est);
+  const Eigen::Matrix3d truth = R_01.transpose();
+  EXPECT_LT(rotationAngle(est->transpose() * truth), 0.2 * rotationAngle(truth))
+      << "true " << rotationAngle(truth) << " rad, estimated " << rotationAngle(*est);
+
+  est = rotationFromImageShift(c.colour, c.colour, sc.camera());
+  ASSERT_TRUE(est);
+  EXPECT_LT(rotationAngle(*est), 0.002);
+  EXPECT_FALSE(rotationFromImageShift(c.colour, cv::Mat(), sc.camera()));
+}
+
 }  // namespace interpslam

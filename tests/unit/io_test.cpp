@@ -57,15 +57,17 @@ TEST(Settings, DefaultsAndInterpolationKeys) {
   TempDir t;
   writeText(t / "s.yaml", std::string(kMinimalSettings) +
                                "Interpolation.beta: 0.05\nInterpolation.maxFrames: 3\n"
-                               "Interpolation.allowKeyframes: 1\nInterpolation.policy: \"adaptive\"\n");
+                               "Interpolation.allowKeyframes: 0\nInterpolation.policy: \"adaptive\"\n");
   Settings s = loadSettings(t / "s.yaml");
   EXPECT_EQ(s.camera.width, 0);
   EXPECT_DOUBLE_EQ(s.fps, 30.0);
   EXPECT_DOUBLE_EQ(s.interpolation.beta, 0.05);
   EXPECT_EQ(s.interpolation.maxFrames, 3);
-  EXPECT_TRUE(s.interpolation.allowKeyframes);
+  EXPECT_FALSE(s.interpolation.allowKeyframes);
   EXPECT_EQ(s.interpolation.policy, "adaptive");
   EXPECT_EQ(s.orb.nLevels, 8);
+  writeText(t / "d.yaml", kMinimalSettings);
+  EXPECT_TRUE(loadSettings(t / "d.yaml").interpolation.allowKeyframes) << "the measured default";
 }
 
 TEST(Settings, WriteThenLoadRoundTrip) {
