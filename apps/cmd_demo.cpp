@@ -51,6 +51,7 @@ struct Row {
   double commonRmse = 0;
   std::size_t commonFrames = 0;
   double commonRpeRotDeg = 0;  // RPE rotation (rmse, deg) between consecutive common frames
+  double commonAteRotDeg = 0;  // ATE rotation (rmse, deg) over the common frames
 };
 
 long long stampKey(double t) { return std::llround(t * 1e6); }
@@ -155,6 +156,7 @@ int runDemo(const DemoOptions& o) {
       if (e.size() >= 3) {
         const AteResult a = computeAte(gt, e, align);
         r.commonRmse = a.stats.rmse;
+        r.commonAteRotDeg = a.rotationDeg.rmse;
         r.commonRpeRotDeg = computeRpe(gt, e, a.matches).rotationDeg.rmse;
       }
       rows.push_back(std::move(r));
@@ -162,17 +164,17 @@ int runDemo(const DemoOptions& o) {
     std::printf("\n");
   }
 
-  std::printf("%-10s %5s %10s %5s %7s %11s %10s %16s %12s %9s\n", "policy", "seed", "tracked", "lost", "resets",
-              "synthesized", "ATE rmse", "ATE common (n)", "RPE rot", "track ms");
+  std::printf("%-10s %5s %10s %5s %7s %11s %10s %16s %12s %12s %9s\n", "policy", "seed", "tracked", "lost", "resets",
+              "synthesized", "ATE rmse", "ATE common (n)", "ATE rot", "RPE rot", "track ms");
   for (const auto& r : rows)
-    std::printf("%-10s %5llu %6zu/%-3zu %5zu %7zu %11zu %8.4f m %8.4f m (%3zu) %8.3f deg %9.1f\n", r.policy.c_str(),
-                static_cast<unsigned long long>(r.seed), r.run.tracked, r.run.frames, r.run.lost, r.run.resets,
-                r.run.synthesizedFrames, r.ate.stats.rmse, r.commonRmse, r.commonFrames, r.commonRpeRotDeg,
-                r.run.trackingMs.median);
+    std::printf("%-10s %5llu %6zu/%-3zu %5zu %7zu %11zu %8.4f m %8.4f m (%3zu) %8.3f deg %8.3f deg %9.1f\n",
+                r.policy.c_str(), static_cast<unsigned long long>(r.seed), r.run.tracked, r.run.frames, r.run.lost,
+                r.run.resets, r.run.synthesizedFrames, r.ate.stats.rmse, r.commonRmse, r.commonFrames,
+                r.commonAteRotDeg, r.commonRpeRotDeg, r.run.trackingMs.median);
   if (o.seeds.size() > 1) {
     std::printf("mean over %zu seeds:\n", o.seeds.size());
     for (const auto& policy : o.policies) {
-      double tracked = 0, frames = 0, lost = 0, resets = 0, synth = 0, ate = 0, common = 0, rpe = 0, n = 0;
+      double tracked = 0, frames = 0, lost = 0, resets = 0, synth = 0, ate = 0, common = 0, rot = 0, rpe = 0, n = 0;
       for (const auto& r : rows)
         if (r.policy == policy) {
           tracked += r.run.tracked;
@@ -182,18 +184,21 @@ int runDemo(const DemoOptions& o) {
           synth += r.run.synthesizedFrames;
           ate += r.ate.stats.rmse;
           common += r.commonRmse;
+          rot += r.commonAteRotDeg;
           rpe += r.commonRpeRotDeg;
           ++n;
         }
-      std::printf("%-10s %5s %6.1f/%-3.0f %5.1f %7.1f %11.1f %8.4f m %8.4f m       %8.3f deg\n", policy.c_str(), "mean",
-                  tracked / n, frames / n, lost / n, resets / n, synth / n, ate / n, common / n, rpe / n);
+      std::printf("%-10s %5s %6.1f/%-3.0f %5.1f %7.1f %11.1f %8.4f m %8.4f m       %8.3f deg %8.3f deg\n",
+                  policy.c_str(), "mean", tracked / n, frames / n, lost / n, resets / n, synth / n, ate / n, common / n,
+                  rot / n, rpe / n);
     }
   }
   std::printf("(off: the ORB-SLAM2 baseline; paper: one synthesized frame after a frame that rotated more than\n"
               " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
               " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
-              " them. ATE common: over the frames every policy tracked; RPE rot: rotation error between consecutive\n"
-              " ones of those frames. Interpolator: %s; synthesized keyframes: %s)\n",
+              " them. ATE common: over the frames every policy tracked; ATE rot: orientation error over them after\n"
+              " the same alignment; RPE rot: rotation error between consecutive ones. Interpolator: %s;\n"
+              " synthesized keyframes: %s)\n",
               o.interpolator.c_str(), o.allowKeyframes.empty() ? "the settings' default" : o.allowKeyframes.c_str());
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"

@@ -1,6 +1,7 @@
 #include "eval/ate.hpp"
 
 #include <cstdio>
+#include <numbers>
 
 #include "util/error.hpp"
 
@@ -51,8 +52,11 @@ AteResult computeAte(const Trajectory& gt, const Trajectory& est, const std::vec
   for (std::size_t k = 0; k < matches.size(); ++k) {
     r.errors.push_back((dst[k] - r.alignment * src[k]).norm());
     r.timestamps.push_back(gt[matches[k].first].timestamp);
+    const Eigen::Matrix3d E = gt[matches[k].first].T_wc.R.transpose() * r.alignment.R * est[matches[k].second].T_wc.R;
+    r.rotationErrorsDeg.push_back(rotationAngle(E) * 180.0 / std::numbers::pi);
   }
   r.stats = computeErrorStats(r.errors);
+  r.rotationDeg = computeErrorStats(r.rotationErrorsDeg);
   return r;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Absolute trajectory error: align the estimate to the ground truth on associated positions
-// (Umeyama: SE3, Sim3 or none), then statistics of the translational errors |p_gt - S p_est|.
+// (Umeyama: SE3, Sim3 or none), then statistics of the translational errors |p_gt - S p_est|, and
+// of the rotational ones (the angle of R_gt^T R R_est, evo's APE "angle_deg"): for a camera that
+// turns on the spot the position error hardly sees a wrong orientation.
 #include <string>
 #include <vector>
 
@@ -23,6 +25,8 @@ struct AteResult {
   std::vector<Association> matches;  // first: ground-truth index, second: estimate index
   std::vector<double> timestamps;    // ground-truth timestamp of each pair
   std::vector<double> errors;        // translational error of each pair (m)
+  ErrorStats rotationDeg;            // rotational error statistics (degrees)
+  std::vector<double> rotationErrorsDeg;
   Trajectory alignedEstimate;        // the whole estimate with the alignment applied
 };
 

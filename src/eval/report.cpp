@@ -72,6 +72,7 @@ std::string formatTable(const EvalReport& r) {
                 "min", "max");
   o << head;
   statsRow(o, "ATE trans", r.ate.stats, "m");
+  statsRow(o, "ATE rot", r.ate.rotationDeg, "deg");
   if (r.rpe) {
     const std::string d = fmt("%g", r.rpe->options.delta) + " " + deltaUnitName(r.rpe->options.unit);
     statsRow(o, "RPE trans", r.rpe->translation, ("m (delta " + d + ", " + std::to_string(r.rpe->translation.count) + " pairs)").c_str());
@@ -112,6 +113,9 @@ std::string reportJson(const EvalReport& r) {
                       {"t", {r.ate.alignment.t.x(), r.ate.alignment.t.y(), r.ate.alignment.t.z()}}};
   ate["timestamps"] = r.ate.timestamps;
   ate["errors"] = r.ate.errors;
+  ate["rotation_deg"] = {{"rmse", r.ate.rotationDeg.rmse}, {"mean", r.ate.rotationDeg.mean},
+                         {"median", r.ate.rotationDeg.median}, {"max", r.ate.rotationDeg.max}};
+  ate["rotation_errors_deg"] = r.ate.rotationErrorsDeg;
   j["ate"] = ate;
   if (r.rpe) {
     j["rpe"] = {{"delta", r.rpe->options.delta},

@@ -286,6 +286,27 @@ TEST(Ate, KnownRigidTransformIsRecoveredBySe3) {
   EXPECT_EQ(r.scale, 1.0);
 }
 
+TEST(Ate, RotationErrorSeesAWrongOrientationThatPositionsDoNot) {
+  // a camera turning on the spot: the estimate has every position right, and its orientation is
+  // 10 degrees off about the camera's y axis from frame 50 on (a map re-initialized turned)
+  std::mt19937 rng(14);
+  Trajectory gt = randomTrajectory(rng, 100);
+  Trajectory est = gt;
+  const Eigen::Matrix3d off = expSO3(Eigen::Vector3d(0, 10.0 * std::numbers::pi / 180.0, 0));
+  for (std::size_t i = 50; i < est.size(); ++i) est[i].T_wc.R = est[i].T_wc.R * off;
+  AteResult r = computeAte(gt, est, AlignMode::Se3);
+  EXPECT_LT(r.stats.rmse, 1e-9);
+  ASSERT_EQ(r.rotationErrorsDeg.size(), 100u);
+  EXPECT_LT(r.rotationErrorsDeg[10], 1e-4);
+  EXPECT_NEAR(r.rotationErrorsDeg[70], 10.0, 1e-4);
+  EXPECT_NEAR(r.rotationDeg.rmse, std::sqrt(50 * 100.0 / 100), 1e-4);
+  // the alignment's rotation is undone: a rotated copy of the whole trajectory has no error
+  Similarity T = knownSim3();
+  T.scale = 1.0;
+  AteResult same = computeAte(gt, applySimilarity(T, gt), AlignMode::Se3);
+  EXPECT_LT(same.rotationDeg.max, 1e-4);
+}
+
 TEST(Ate, MatchesIndependentHornImplementationOnNoisyTrajectory) {
   std::mt19937 rng(13);
   Trajectory gt = randomTrajectory(rng, 300);
