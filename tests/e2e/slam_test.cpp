@@ -159,3 +159,38 @@ TEST(SlamE2E, SynthesizedFramesDoNotShortenTheSecondOfTheFrameCountRules) {
   EXPECT_TRUE(reset);
   EXPECT_GE(realLost, fps);
 }
+
+TEST(SlamE2E, ADeferredKeyFrameIsMadeOnlyWhenCommitted) {
+  // the interpolating tracker defers a real frame's keyframe until it believes the frame's pose
+  Scenario sc = slowPan(90);
+  Settings s = settingsFor(sc);
+  SystemOptions o;
+  o.sequential = true;
+  System system(s, o);
+  Trajectory gt = sc.groundTruth();
+  int i = 0;
+  for (; i < 10; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    ASSERT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+  system.tracking().setDeferRealKeyFrame(true);
+  bool committed = false;
+  for (; i < 90 && !committed; i += 2) {
+    const std::size_t before = system.numKeyFrames();
+    RenderedImage img = sc.renderFrame(i);
+    FrameResult r = system.track(img.colour, img.depth, gt[i].timestamp);
+    ASSERT_TRUE(r.tracked) << i;
+    EXPECT_FALSE(r.newKeyFrame) << i;
+    EXPECT_EQ(system.numKeyFrames(), before) << i;
+    committed = system.commitDeferredKeyFrame();
+    if (committed) EXPECT_EQ(system.numKeyFrames(), before + 1) << i;
+  }
+  ASSERT_TRUE(committed) << "no frame asked for a keyframe";
+  EXPECT_FALSE(system.commitDeferredKeyFrame()) << "a keyframe is committed once";
+  system.tracking().setDeferRealKeyFrame(false);
+  // the next frames track on the committed keyframe's points
+  for (int k = 0; k < 5 && i < 90; ++k, ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+}
