@@ -199,7 +199,7 @@ int runDemo(const DemoOptions& o) {
               " them. ATE common: over the frames every policy tracked; ATE rot: orientation error over them after\n"
               " the same alignment; RPE rot: rotation error between consecutive ones. Interpolator: %s;\n"
               " synthesized keyframes: %s)\n",
-              o.interpolator.c_str(), o.allowKeyframes.empty() ? "the settings' default" : o.allowKeyframes.c_str());
+              o.interpolator.c_str(), o.allowKeyframes.empty() ? "yes (the default)" : o.allowKeyframes.c_str());
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
