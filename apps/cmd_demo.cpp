@@ -9,6 +9,7 @@
 // policy tracked (a policy that loses the hard frames is not rewarded for it).
 // Everything it needs is generated here: no download, no dataset.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -40,6 +41,7 @@ struct DemoOptions {
   double noise = -1.0;  // -1: the scenario's demo default
   bool threaded = false;
   std::string allowKeyframes;  // yes|no; empty: the settings' default
+  std::string windows;         // "111-141,233-268": frame ranges for a windowed RPE rot
   bool quiet = false;
 };
 
@@ -52,7 +54,37 @@ struct Row {
   std::size_t commonFrames = 0;
   double commonRpeRotDeg = 0;  // RPE rotation (rmse, deg) between consecutive common frames
   double commonAteRotDeg = 0;  // ATE rotation (rmse, deg) over the common frames
+  double windowRpeRotDeg = 0;  // RPE rotation (rmse, deg) over consecutive common frames inside --windows
+  std::size_t windowPairs = 0;
 };
+
+// "A-B,C-D": frame ranges [A, B] (the pairs A->A+1 .. B-1->B). Throws Error naming --windows.
+std::vector<std::pair<int, int>> parseWindows(const std::string& text) {
+  std::vector<std::pair<int, int>> out;
+  if (text.empty()) return out;
+  const std::string usage = "--windows: expected frame ranges FIRST-LAST separated by commas (e.g. 111-141,233-268), got '" + text + "'";
+  std::size_t p = 0;
+  while (p <= text.size()) {
+    std::size_t q = text.find(',', p);
+    if (q == std::string::npos) q = text.size();
+    const std::string part = text.substr(p, q - p);
+    const std::size_t dash = part.find('-');
+    if (dash == std::string::npos || dash == 0 || dash + 1 >= part.size()) throw Error(usage);
+    int a = 0, b = 0;
+    try {
+      std::size_t na = 0, nb = 0;
+      a = std::stoi(part.substr(0, dash), &na);
+      b = std::stoi(part.substr(dash + 1), &nb);
+      if (na != dash || nb != part.size() - dash - 1) throw Error(usage);
+    } catch (const std::logic_error&) {
+      throw Error(usage);
+    }
+    if (a < 0 || b <= a) throw Error(usage + ": each range needs 0 <= FIRST < LAST");
+    out.emplace_back(a, b);
+    p = q + 1;
+  }
+  return out;
+}
 
 long long stampKey(double t) { return std::llround(t * 1e6); }
 
@@ -85,6 +117,7 @@ int runDemo(const DemoOptions& o) {
     throw Error("--policies: a policy is given twice");
   if (o.blur != -1 && (o.blur < 1 || o.blur > 64)) throw Error("--blur: samples must be in 1..64 (1: no blur)");
   if (o.noise != -1.0 && !(o.noise >= 0 && o.noise <= 100)) throw Error("--noise: sigma must be in 0..100");
+  const std::vector<std::pair<int, int>> windows = parseWindows(o.windows);
 
   std::vector<Row> rows;
   for (std::uint64_t seed : o.seeds) {
@@ -97,6 +130,10 @@ int runDemo(const DemoOptions& o) {
     so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Spin ? 2.0 : 1.0;
     so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Spin ? 5 : street ? 1 : 3;
     Scenario scenario(kind, so);
+    for (const auto& [a, b] : windows)
+      if (b >= scenario.frames())
+        throw Error("--windows: frame " + std::to_string(b) + " is past the last frame (" +
+                    std::to_string(scenario.frames() - 1) + ")");
     std::printf("interpslam demo: rendering the synthetic rotating sequence '%s' (seed %llu, %d frames, %dx%d, "
                 "turns at %.2f rad/frame, blur %d, noise %.1f) into %s\n",
                 o.scenario.c_str(), static_cast<unsigned long long>(seed), scenario.frames(), scenario.camera().width,
@@ -159,6 +196,22 @@ int runDemo(const DemoOptions& o) {
         r.commonAteRotDeg = a.rotationDeg.rmse;
         r.commonRpeRotDeg = computeRpe(gt, e, a.matches).rotationDeg.rmse;
       }
+      if (!windows.empty()) {
+        std::map<long long, SE3> byStamp;
+        for (const auto& p : e) byStamp[stampKey(p.timestamp)] = p.T_wc;
+        double sum = 0;
+        for (const auto& [wa, wb] : windows)
+          for (int i = wa; i < wb && i + 1 < static_cast<int>(gt.size()); ++i) {
+            auto e0 = byStamp.find(stampKey(gt[i].timestamp)), e1 = byStamp.find(stampKey(gt[i + 1].timestamp));
+            if (e0 == byStamp.end() || e1 == byStamp.end()) continue;
+            const Eigen::Matrix3d relGt = gt[i].T_wc.R.transpose() * gt[i + 1].T_wc.R;
+            const Eigen::Matrix3d relEst = e0->second.R.transpose() * e1->second.R;
+            const double ang = rotationAngle(relGt.transpose() * relEst) * 180.0 / 3.14159265358979323846;
+            sum += ang * ang;
+            ++r.windowPairs;
+          }
+        r.windowRpeRotDeg = r.windowPairs ? std::sqrt(sum / r.windowPairs) : 0.0;
+      }
       rows.push_back(std::move(r));
     }
     std::printf("\n");
@@ -192,6 +245,24 @@ int runDemo(const DemoOptions& o) {
                   policy.c_str(), "mean", tracked / n, frames / n, lost / n, resets / n, synth / n, ate / n, common / n,
                   rot / n, rpe / n);
     }
+  }
+  if (!windows.empty()) {
+    std::printf("RPE rot over consecutive common frames inside --windows %s:\n", o.windows.c_str());
+    for (const auto& r : rows)
+      std::printf("%-10s %5llu %8.3f deg (%zu pairs)\n", r.policy.c_str(), static_cast<unsigned long long>(r.seed),
+                  r.windowRpeRotDeg, r.windowPairs);
+    if (o.seeds.size() > 1)
+      for (const auto& policy : o.policies) {
+        double sum = 0;
+        std::size_t n = 0;
+        for (const auto& r : rows)
+          if (r.policy == policy) {
+            sum += r.windowRpeRotDeg * r.windowRpeRotDeg * r.windowPairs;
+            n += r.windowPairs;
+          }
+        std::printf("%-10s %5s %8.3f deg (%zu pairs, rms over all seeds)\n", policy.c_str(), "all",
+                    n ? std::sqrt(sum / n) : 0.0, n);
+      }
   }
   std::printf("(off: the ORB-SLAM2 baseline; paper: one synthesized frame after a frame that rotated more than\n"
               " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
@@ -229,6 +300,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_option("--allow-keyframes", o->allowKeyframes,
                   "yes|no: may synthesized frames become keyframes (default: the settings')");
+  app->add_option("--windows", o->windows,
+                  "Frame ranges FIRST-LAST, comma separated (e.g. 111-141,233-268): also report the RPE rot inside them");
   app->add_flag("--quiet", o->quiet, "No progress lines");
   cmds.push_back({app, [o] { return runDemo(*o); }});
 }

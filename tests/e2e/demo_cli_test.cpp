@@ -11,8 +11,8 @@ namespace fs = std::filesystem;
 
 TEST(DemoCli, ComparesPoliciesOverSeeds) {
   TempDir out;
-  auto r = runCli("demo --scenario spin --frames 30 --seeds 1,2 --policies off,always --blur 1 --noise 0 --quiet --out '" +
-                  out.path().string() + "'");
+  auto r = runCli("demo --scenario spin --frames 30 --seeds 1,2 --policies off,always --blur 1 --noise 0 --quiet "
+                  "--windows 5-20,25-29 --out '" + out.path().string() + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_NE(r.output.find("mean over 2 seeds"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ATE common"), std::string::npos) << r.output;
@@ -27,6 +27,12 @@ TEST(DemoCli, ComparesPoliciesOverSeeds) {
   int rows = 0;
   for (std::size_t p = 0; (p = r.output.find("30/30", p)) != std::string::npos; ++p) ++rows;
   EXPECT_EQ(rows, 4) << r.output;
+  // the windowed RPE rot: every frame tracked, so 15 + 4 pairs per run, 38 over both seeds
+  EXPECT_NE(r.output.find("inside --windows 5-20,25-29"), std::string::npos) << r.output;
+  int windowRows = 0;
+  for (std::size_t p = 0; (p = r.output.find("(19 pairs)", p)) != std::string::npos; ++p) ++windowRows;
+  EXPECT_EQ(windowRows, 4) << r.output;
+  EXPECT_NE(r.output.find("(38 pairs, rms over all seeds)"), std::string::npos) << r.output;
 }
 
 TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
@@ -42,6 +48,8 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --frames 10" + o, "--frames"},             {"demo --interpolator magic" + o, "--interpolator"},
       {"demo --scenario slow-pan" + o, "--scenario"},   {"demo --bogus" + o, "bogus"},
       {"demo --allow-keyframes maybe" + o, "--allow-keyframes"},
+      {"demo --windows 5" + o, "--windows"},            {"demo --windows 20-5" + o, "--windows"},
+      {"demo --windows 5-x" + o, "--windows"},          {"demo --frames 40 --windows 5-400" + o, "--windows"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
