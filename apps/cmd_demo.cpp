@@ -33,6 +33,7 @@ struct DemoOptions {
   std::filesystem::path out = "build/demo";
   std::string scenario = "pioneer";
   int frames = 0;  // 0: the scenario's default
+  double start = 0.0;  // script position of frame 0
   std::vector<std::uint64_t> seeds = {1};
   std::vector<std::string> policies = {"off", "adaptive"};
   std::string interpolator = "flow";
@@ -91,6 +92,7 @@ long long stampKey(double t) { return std::llround(t * 1e6); }
 int runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   if (o.frames != 0 && o.frames < 30) throw Error("--frames: the demo needs at least 30 frames");
+  if (!(o.start >= 0 && o.start <= 1e6)) throw Error("--start: expected 0 or more frames into the script");
   if (!o.allowKeyframes.empty() && o.allowKeyframes != "yes" && o.allowKeyframes != "no")
     throw Error("--allow-keyframes: expected yes or no, got '" + o.allowKeyframes + "'");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
@@ -125,11 +127,14 @@ int runDemo(const DemoOptions& o) {
     const fs::path seq = base / o.scenario;
     ScenarioOptions so;
     so.frames = o.frames;
+    so.start = o.start;
     so.seed = seed;
     so.rate = o.rate;
     so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Spin ? 2.0 : 1.0;
     so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Spin ? 5 : street ? 1 : 3;
     Scenario scenario(kind, so);
+    if (scenario.frames() < 30)
+      throw Error("--start: leaves " + std::to_string(scenario.frames()) + " frames, the demo needs at least 30");
     for (const auto& [a, b] : windows)
       if (b >= scenario.frames())
         throw Error("--windows: frame " + std::to_string(b) + " is past the last frame (" +
@@ -294,6 +299,7 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
       ->delimiter(',');
   app->add_option("--interpolator", o->interpolator, "blend|flow|sepconv (default flow)");
   app->add_option("--rate", o->rate, "Peak yaw rate of the turns, rad/frame (default: the scenario's, 0.10)");
+  app->add_option("--start", o->start, "Begin this many frames into the scenario's script (default 0)");
   app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer, 5 for spin; 1: sharp)");
   app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer, 2 for spin)");
   app->add_flag("--threaded", o->threaded,

@@ -23,6 +23,7 @@ struct SynthArgs {
   double noise = 0.0;
   int blur = 1;
   double exposure = 0.5;
+  double start = 0.0;
   std::string layout;
   bool quiet = false;
 };
@@ -59,6 +60,8 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   if (a.blur < 1) throw Error("--blur must be >= 1 sub-frames (1: no blur), got " + std::to_string(a.blur));
   o.blurSamples = a.blur;
   o.exposure = a.exposure;
+  if (!(a.start >= 0)) throw Error("--start must be >= 0 frames into the script, got " + std::to_string(a.start));
+  o.start = a.start;
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
   Scenario scenario(kind, o);
@@ -99,6 +102,8 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--noise", args->noise, "Gaussian image noise sigma in grey levels (default 0)");
   app->add_option("--blur", args->blur, "motion blur: sub-renders averaged over the exposure (default 1: none)");
   app->add_option("--exposure", args->exposure, "exposure for --blur, in frame intervals, 0..1 (default 0.5)");
+  app->add_option("--start", args->start,
+                  "begin this many frames into the scenario's script (default 0), e.g. 100 for spin's ramped onset");
   app->add_option("--layout", args->layout, "tum | kitti (default: tum for room scenarios, kitti for street-turns)");
   app->add_flag("--quiet", args->quiet, "no progress line");
   cmds.push_back({app, [args, app] { return runSynth(*args, *app); }});

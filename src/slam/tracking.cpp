@@ -595,7 +595,7 @@ bool Tracking::needNewKeyFrame() const {
 void Tracking::createNewKeyFrame() {
   KeyFrame* kf = map_.createKeyFrame(current_);
   referenceKF_ = current_.referenceKF = kf;
-  if (options_.rgbd) {
+  if (options_.rgbd && (!current_.synthetic || options_.syntheticKeyFramePoints)) {
     std::vector<std::pair<float, int>> byDepth;
     for (int i = 0; i < current_.size(); ++i)
       if (current_.depth[i] > 0) byDepth.emplace_back(current_.depth[i], i);

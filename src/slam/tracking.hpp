@@ -33,6 +33,12 @@ struct TrackingOptions {
   int minRgbdInitPoints = 300;   // RGB-D: keypoints with depth needed to initialize (ORB-SLAM2: 500 total)
   int relocalizationKeyFrames = 12;  // most recent keyframes tried when lost
   bool syntheticKeyFrames = true;    // may synthesized frames become keyframes (Interpolation.allowKeyframes)
+  // RGB-D: may a synthesized keyframe add map points unprojected from its own depth? No by default:
+  // its keypoints lie on an interpolated image and its depth is warped, so such points are
+  // invented geometry (measured: blurred spin 0.10 rad/frame, adaptive, 12 seeds 0.060 -> 0.041 m).
+  // A synthesized keyframe still joins the covisibility graph and bundle adjustment, and local
+  // mapping triangulates points between it and real keyframes, checked in both.
+  bool syntheticKeyFramePoints = false;
 };
 
 // What happened to one frame.

@@ -151,6 +151,8 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   requireOption(o.blurSamples >= 1 && o.blurSamples <= 64, "--blur", "samples must be in 1..64 (1: no blur)");
   requireOption(std::isfinite(o.exposure) && o.exposure >= 0 && o.exposure <= 1, "--exposure",
                 "must be in 0..1 frame intervals");
+  requireOption(std::isfinite(o.start) && o.start >= 0 && o.start <= 1000000, "--start",
+                "must be a script position of 0 or more frames");
 
   const bool street = kind == ScenarioKind::StreetTurns;
   if (o.width == 0) {
@@ -181,12 +183,17 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
       break;
   }
   // spin and slow-pan: 300 frames; pioneer and street: a full lap (ending on the start pose)
-  if (o.frames == 0) o.frames = static_cast<int>(std::ceil(scriptFrames_ - 1e-9)) + (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan ? 0 : 1);
+  if (o.frames == 0) {
+    requireOption(o.start < scriptFrames_ - 1, "--start",
+                  "past the end of the script (" + std::to_string(static_cast<int>(scriptFrames_)) + " frames)");
+    o.frames = static_cast<int>(std::ceil(scriptFrames_ - o.start - 1e-9)) +
+               (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan ? 0 : 1);
+  }
   scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
                                                 : buildRoomScene(o.seed));
 }
 
-SE3 Scenario::poseAt(double s) const {
+SE3 Scenario::scriptPose(double s) const {
   const double r = options_.rate;
   switch (kind_) {
     case ScenarioKind::SlowPan: {

@@ -49,6 +49,7 @@ struct ScenarioOptions {
   double noiseSigma = 0.0;     // Gaussian image noise, grey levels (same value on B, G, R)
   int blurSamples = 1;         // motion blur: average of this many renders over the exposure
   double exposure = 0.5;       // exposure interval in frame intervals (centred on the frame time)
+  double start = 0.0;          // script position of frame 0 (frames into the script): skips its beginning
 };
 
 class Scenario {
@@ -68,8 +69,9 @@ class Scenario {
   // Frames of one pass of the script (the default frame count is derived from it).
   double scriptFrames() const { return scriptFrames_; }
 
-  // Camera pose T_wc at the continuous frame index s (frame i is at s = i, time i / fps).
-  SE3 poseAt(double s) const;
+  // Camera pose T_wc at the continuous frame index s (frame i is at s = i, time i / fps; with
+  // options.start, frame 0 is the script's pose at `start`).
+  SE3 poseAt(double s) const { return scriptPose(s + options_.start); }
   double timeAt(double s) const { return s / fps_; }
 
   // Frame i with the configured blur and noise; depth is always the exact depth at pose i.
@@ -82,6 +84,7 @@ class Scenario {
   Trajectory groundTruth(double t0 = 0.0) const;
 
  private:
+  SE3 scriptPose(double s) const;  // at the script position s
   ScenarioKind kind_;
   ScenarioOptions options_;
   PinholeCamera camera_;

@@ -50,6 +50,8 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --allow-keyframes maybe" + o, "--allow-keyframes"},
       {"demo --windows 5" + o, "--windows"},            {"demo --windows 20-5" + o, "--windows"},
       {"demo --windows 5-x" + o, "--windows"},          {"demo --frames 40 --windows 5-400" + o, "--windows"},
+      {"demo --start -3" + o, "--start"},               {"demo --start 425" + o, "--start"},
+      {"demo --scenario spin --start 400" + o, "--start"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);

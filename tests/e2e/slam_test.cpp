@@ -194,3 +194,44 @@ TEST(SlamE2E, ADeferredKeyFrameIsMadeOnlyWhenCommitted) {
     EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
   }
 }
+
+TEST(SlamE2E, ASynthesizedKeyFrameAddsNoPointsFromItsOwnDepth) {
+  // an RGB-D keyframe makes map points from its own depth; a synthesized one must not (its image is
+  // interpolated and its depth warped): its points come only from triangulation with real keyframes
+  auto newestKeyFramePoints = [](bool synthetic, bool& synthesizedKeyFrame) {
+    Scenario sc = slowPan(90);
+    Settings s = settingsFor(sc);
+    SystemOptions o;
+    o.sequential = true;
+    System system(s, o);
+    Trajectory gt = sc.groundTruth();
+    int i = 0;
+    for (; i < 10; ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+    }
+    bool made = false;
+    for (; i < 90 && !made; i += 3) {
+      RenderedImage img = sc.renderFrame(i);
+      FrameResult r = system.track(img.colour, img.depth, gt[i].timestamp + (synthetic ? 1e-3 : 0), synthetic);
+      EXPECT_TRUE(r.tracked) << i;
+      made = r.newKeyFrame;
+    }
+    EXPECT_TRUE(made) << "no frame became a keyframe";
+    KeyFrame* newest = nullptr;
+    for (KeyFrame* kf : system.map().keyFrames())
+      if (!newest || kf->id > newest->id) newest = kf;
+    synthesizedKeyFrame = newest && newest->synthetic;
+    int own = 0;  // points this keyframe made alone (one observation: itself)
+    for (const MapPoint* mp : system.map().mapPoints())
+      if (!mp->bad && mp->reference == newest && mp->observations.size() == 1) ++own;
+    return own;
+  };
+  bool synthesizedKf = false;
+  const int realOwn = newestKeyFramePoints(false, synthesizedKf);
+  EXPECT_FALSE(synthesizedKf);
+  EXPECT_GT(realOwn, 20) << "a real RGB-D keyframe should unproject new points";
+  const int synthOwn = newestKeyFramePoints(true, synthesizedKf);
+  EXPECT_TRUE(synthesizedKf);
+  EXPECT_EQ(synthOwn, 0);
+}

@@ -235,6 +235,21 @@ TEST(SynthScenario, SpinRateWithSuddenAndRampedOnsets) {
   }
 }
 
+TEST(SynthScenario, StartSkipsTheBeginningOfTheScript) {
+  // frame 0 of a scenario started at 100 is frame 100 of the whole script, and so on; the default
+  // frame count is what is left of the script
+  ScenarioOptions whole, late;
+  late.start = 100;
+  Scenario a(ScenarioKind::Spin, whole), b(ScenarioKind::Spin, late);
+  EXPECT_EQ(b.frames(), a.frames() - 100);
+  for (double s : {0.0, 0.5, 11.0, 41.0, 199.0}) {
+    SE3 pa = a.poseAt(s + 100), pb = b.poseAt(s);
+    EXPECT_LT((pa.t - pb.t).norm(), 1e-12) << s;
+    EXPECT_LT((pa.R - pb.R).norm(), 1e-12) << s;
+  }
+  EXPECT_NEAR(rotationPerFrame(b)[15], rotationPerFrame(a)[115], 1e-12);
+}
+
 TEST(SynthScenario, SlowPanIsGentle) {
   const Scenario& sc = cached(ScenarioKind::SlowPan, 160, 120);
   auto rot = rotationPerFrame(sc);
@@ -388,6 +403,11 @@ TEST(SynthScenario, OptionsAreValidated) {
   o = {};
   o.blurSamples = 0;
   EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.start = -1;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o.start = 400;  // past spin's 300-frame script
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
   EXPECT_THROW(parseScenarioKind("spinning"), Error);
   EXPECT_EQ(parseScenarioKind("street-turns"), ScenarioKind::StreetTurns);
   EXPECT_THROW(parseSequenceLayout("euroc"), Error);
@@ -492,7 +512,9 @@ TEST(SynthCli, BadValuesAreOneLineErrors) {
                         Case{"synth spin --out " + out + " --size 640", "--size"},
                         Case{"synth spin --out " + out + " --frames 1", "--frames"},
                         Case{"synth spin --out " + out + " --rate -0.1", "--rate"},
-                        Case{"synth spin --out " + out + " --layout euroc", "layout"}}) {
+                        Case{"synth spin --out " + out + " --layout euroc", "layout"},
+                        Case{"synth spin --out " + out + " --start -5", "--start"},
+                        Case{"synth spin --out " + out + " --start 500", "--start"}}) {
     auto r = test::runCli(c.args);
     EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.needle), std::string::npos) << c.args << "\n" << r.output;
