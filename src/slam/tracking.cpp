@@ -1,6 +1,7 @@
 #include "slam/tracking.hpp"
 
 #include <algorithm>
+#include <unordered_set>
 #include <chrono>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
@@ -89,6 +90,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
       r.inliers = current_.countTrackedPoints();
       relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
       last_ = current_;
+      if (!synthetic) lastReal_ = current_;
     } else if (!options_.rgbd) {
       last_ = current_;
     }
@@ -150,6 +152,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     }
   }
   last_ = current_;
+  if (!synthetic) lastReal_ = current_;
   r.state = state_;
   r.trackMs = msSince(t0);
   return r;
@@ -267,8 +270,9 @@ bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& poi
 }
 
 void Tracking::checkReplacedInLastFrame() {
-  for (auto& mp : last_.points)
-    if (mp && mp->bad) mp = mp->resolve();
+  for (Frame* f : {&last_, &lastReal_})
+    for (auto& mp : f->points)
+      if (mp && mp->bad) mp = mp->resolve();
 }
 
 namespace {
@@ -286,22 +290,33 @@ bool Tracking::trackWithMotionModel(FrameResult& r) {
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
   std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
 
-  // the last frame's points, projected with the predicted pose
+  // the last frame's points, projected with the predicted pose; a real frame after synthesized
+  // ones also gets the last real frame's points, with their descriptors from a real image (the
+  // synthesized frame found fewer, on an interpolated image): the synthesized frames give the
+  // prediction, the real frames the appearance
   Candidates c;
   const PinholeCamera& cam = rig_.camera;
-  for (int i = 0; i < last_.size(); ++i) {
-    MapPoint* mp = last_.points[i];
-    if (!mp || mp->bad || last_.outlier[i]) continue;
-    Eigen::Vector3d Xc = (*current_.T_cw) * mp->position;
-    if (Xc.z() <= 0) continue;
-    Eigen::Vector2d uv = cam.project(Xc);
-    const cv::Rect2f& b = rig_.bounds;
-    if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
-    c.points.push_back(mp);
-    c.query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
-    c.query.octaves.push_back(last_.keysUn[i].octave);
-    c.query.angles.push_back(last_.keysUn[i].angle);
-    c.query.descriptors.push_back(last_.descriptors.row(i));
+  std::unordered_set<const MapPoint*> seen;
+  const bool withReal = !current_.synthetic && last_.synthetic && lastReal_.T_cw && lastReal_.size() > 0;
+  if (withReal)
+    for (const MapPoint* mp : last_.points) seen.insert(mp);
+  for (const Frame* f : {&last_, withReal ? &lastReal_ : nullptr}) {
+    if (!f) continue;
+    const bool extra = f == &lastReal_;  // only points the synthesized frame did not have
+    for (int i = 0; i < f->size(); ++i) {
+      MapPoint* mp = f->points[i];
+      if (!mp || mp->bad || f->outlier[i] || (extra && !seen.insert(mp).second)) continue;
+      Eigen::Vector3d Xc = (*current_.T_cw) * mp->position;
+      if (Xc.z() <= 0) continue;
+      Eigen::Vector2d uv = cam.project(Xc);
+      const cv::Rect2f& b = rig_.bounds;
+      if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
+      c.points.push_back(mp);
+      c.query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+      c.query.octaves.push_back(f->keysUn[i].octave);
+      c.query.angles.push_back(f->keysUn[i].angle);
+      c.query.descriptors.push_back(f->descriptors.row(i));
+    }
   }
   if (c.points.empty()) return false;
   ProjectionSearchOptions opt;
@@ -630,7 +645,7 @@ void Tracking::createNewKeyFrame() {
 }
 
 Tracking::Snapshot Tracking::snapshot() const {
-  return {last_,         velocity_,          lastKnownPose_,    state_,          referenceKF_,
+  return {last_,         lastReal_,          velocity_,          lastKnownPose_,    state_,          referenceKF_,
           lastKeyFrame_, lastKeyFrameClock_, lastRelocFrameId_, lastRelocClock_, lostSince_,
           clock_,        relative_.size(),   matchesInliers_,   map_.keyFramesCreated(),
           map_.pointsCreated()};
@@ -643,7 +658,7 @@ bool Tracking::commitDeferredKeyFrame() {
     std::unique_lock lock(map_.mutex());
     createNewKeyFrame();
   }
-  last_ = current_;  // the next frame's projection search sees the keyframe's new points
+  last_ = lastReal_ = current_;  // the next frame's projection search sees the keyframe's new points
   return true;
 }
 
@@ -671,6 +686,7 @@ void Tracking::restore(const Snapshot& s) {
       }
   }
   last_ = s.last;
+  lastReal_ = s.lastReal;
   velocity_ = s.velocity;
   lastKnownPose_ = s.lastKnownPose;
   state_ = s.state;
@@ -684,8 +700,7 @@ void Tracking::restore(const Snapshot& s) {
   relative_.resize(std::min(relative_.size(), s.relativeCount));
   matchesInliers_ = s.matchesInliers;
   // points of the last frame may have been replaced or culled since the snapshot
-  for (auto& mp : last_.points)
-    if (mp && mp->bad) mp = mp->resolve();
+  checkReplacedInLastFrame();
 }
 
 void Tracking::reset() {
@@ -701,6 +716,7 @@ void Tracking::reset() {
   initFrame_.reset();
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
   std::fill(last_.points.begin(), last_.points.end(), nullptr);
+  std::fill(lastReal_.points.begin(), lastReal_.points.end(), nullptr);
 }
 
 }  // namespace interpslam

@@ -100,7 +100,7 @@ class Tracking {
   // lose those observations. What local mapping already did with them (bundle adjustment of
   // their neighbours) stays.
   struct Snapshot {
-    Frame last;
+    Frame last, lastReal;
     std::optional<SE3> velocity, lastKnownPose;
     TrackingState state;
     KeyFrame *referenceKF, *lastKeyFrame;
@@ -156,6 +156,7 @@ class Tracking {
   TrackingState state_ = TrackingState::NotInitialized;
   std::uint64_t nextFrameId_ = 0;
   Frame current_, last_;
+  Frame lastReal_;  // the last real frame (last_ may be a synthesized frame after it)
   std::optional<SE3> velocity_;
   KeyFrame* referenceKF_ = nullptr;
   KeyFrame* lastKeyFrame_ = nullptr;

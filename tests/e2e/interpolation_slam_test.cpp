@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "slam/interpolating_tracker.hpp"
@@ -128,6 +129,60 @@ TEST(InterpolationSlam, AdaptiveRetryCarriesTrackingThroughASuddenOnset) {
     for (const auto& g : gt) real |= std::abs(g.timestamp - p.timestamp) < 1e-9;
     EXPECT_TRUE(real) << p.timestamp;
   }
+}
+
+TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {
+  // spin's second burst (script frames 95-155 at 0.15 rad/frame, blur, noise): slow, then the yaw
+  // rate ramps up over 9 frames (frames 16-25 here), holds, and stops suddenly at frame 47. The
+  // paper's trigger fires during the ramp, so its steps stay narrow where the baseline's widen:
+  // frame-to-frame rotation error inside the burst, over three scenes, pooled
+  const int first = 16, last = 46;
+  double sumOff = 0, sumPaper = 0;
+  int pairs = 0;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    ScenarioOptions o;
+    o.frames = 60;
+    o.start = 95;
+    o.rate = 0.15;
+    o.width = 640;
+    o.height = 480;
+    o.noiseSigma = 2.0;
+    o.blurSamples = 5;
+    o.seed = seed;
+    Scenario sc(ScenarioKind::Spin, o);
+    PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+    PolicyRun paper = runPolicy(sc, InterpolationPolicy::Paper);
+    EXPECT_GE(paper.tracked, off.tracked) << "seed " << seed;
+    EXPECT_GT(paper.synthesized, 20u) << "seed " << seed;
+    const Trajectory gt = sc.groundTruth();
+    auto byIndex = [&](const Trajectory& est) {
+      std::map<int, Eigen::Matrix3d> m;
+      for (const auto& p : est) m[static_cast<int>(std::lround((p.timestamp - gt[0].timestamp) * sc.fps()))] = p.T_wc.R;
+      return m;
+    };
+    auto eo = byIndex(off.estimate), ep = byIndex(paper.estimate);
+    double so = 0, sp = 0;
+    int n = 0;
+    for (int i = first; i < last; ++i) {
+      if (!eo.count(i) || !eo.count(i + 1) || !ep.count(i) || !ep.count(i + 1)) continue;
+      const Eigen::Matrix3d rel = gt[i].T_wc.R.transpose() * gt[i + 1].T_wc.R;
+      const double degOff = rotationAngle(rel.transpose() * eo[i].transpose() * eo[i + 1]) * 180 / M_PI;
+      const double degPaper = rotationAngle(rel.transpose() * ep[i].transpose() * ep[i + 1]) * 180 / M_PI;
+      so += degOff * degOff;
+      sp += degPaper * degPaper;
+      ++n;
+    }
+    std::printf("ramped onset, seed %llu: off %zu tracked, RPE rot %.3f deg; paper %zu tracked, %.3f deg (%d pairs)\n",
+                static_cast<unsigned long long>(seed), off.tracked, std::sqrt(so / std::max(n, 1)), paper.tracked,
+                std::sqrt(sp / std::max(n, 1)), n);
+    sumOff += so;
+    sumPaper += sp;
+    pairs += n;
+  }
+  ASSERT_GE(pairs, 80) << "the burst should be tracked by both";
+  const double rmsOff = std::sqrt(sumOff / pairs), rmsPaper = std::sqrt(sumPaper / pairs);
+  std::printf("ramped onset, 3 seeds: RPE rot off %.3f deg, paper %.3f deg\n", rmsOff, rmsPaper);
+  EXPECT_LE(rmsPaper, 0.95 * rmsOff) << "paper " << rmsPaper << " deg vs off " << rmsOff << " deg";
 }
 
 TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
