@@ -1,12 +1,12 @@
 #include "slam/tracking.hpp"
 
 #include <algorithm>
-#include <unordered_set>
 #include <chrono>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <shared_mutex>
+#include <unordered_set>
 
 #include "features/orb_matcher.hpp"
 #include "geometry/pnp.hpp"

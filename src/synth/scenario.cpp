@@ -183,9 +183,9 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
       break;
   }
   // spin and slow-pan: 300 frames; pioneer and street: a full lap (ending on the start pose)
+  requireOption(o.start < scriptFrames_ - 1, "--start",
+                "past the end of the script (" + std::to_string(static_cast<int>(scriptFrames_)) + " frames)");
   if (o.frames == 0) {
-    requireOption(o.start < scriptFrames_ - 1, "--start",
-                  "past the end of the script (" + std::to_string(static_cast<int>(scriptFrames_)) + " frames)");
     o.frames = static_cast<int>(std::ceil(scriptFrames_ - o.start - 1e-9)) +
                (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan ? 0 : 1);
   }
