@@ -290,14 +290,17 @@ bool Tracking::trackWithMotionModel(FrameResult& r) {
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
   std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
 
-  // the last frame's points, projected with the predicted pose; a real frame after synthesized
-  // ones also gets the last real frame's points, with their descriptors from a real image (the
-  // synthesized frame found fewer, on an interpolated image): the synthesized frames give the
-  // prediction, the real frames the appearance
+  // the last frame's points, projected with the predicted pose. RGB-D: a real frame after
+  // synthesized ones also gets the last real frame's points, with their descriptors from a real
+  // image (the synthesized frame found fewer, on an interpolated image): the synthesized frames
+  // give the prediction, the real frames the appearance. Monocular keeps the synthesized frame's
+  // points only: with the real frame's too, street-turns drifted more on every seed (measured,
+  // not understood; see README)
   Candidates c;
   const PinholeCamera& cam = rig_.camera;
   std::unordered_set<const MapPoint*> seen;
-  const bool withReal = !current_.synthetic && last_.synthetic && lastReal_.T_cw && lastReal_.size() > 0;
+  const bool withReal =
+      options_.rgbd && !current_.synthetic && last_.synthetic && lastReal_.T_cw && lastReal_.size() > 0;
   if (withReal)
     for (const MapPoint* mp : last_.points) seen.insert(mp);
   for (const Frame* f : {&last_, withReal ? &lastReal_ : nullptr}) {
