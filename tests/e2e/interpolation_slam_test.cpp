@@ -131,6 +131,34 @@ TEST(InterpolationSlam, AdaptiveRetryCarriesTrackingThroughASuddenOnset) {
   }
 }
 
+TEST(InterpolationSlam, SpinBurstsAdaptiveBeatsOff) {
+  // the handheld bursts of spin (150 frames: slow, a sudden onset of 0.10 rad/frame at frame 40, a
+  // ramped stop, slow, the ramped onset at 111), motion blur and noise, two scenes: adaptive tracks
+  // every frame and its ATE is at most 0.6 of the baseline's, summed over the scenes
+  double sumOff = 0, sumAdaptive = 0;
+  for (std::uint64_t seed : {1, 2}) {
+    ScenarioOptions o;
+    o.frames = 150;
+    o.width = 640;
+    o.height = 480;
+    o.rate = 0.10;
+    o.noiseSigma = 2.0;
+    o.blurSamples = 5;
+    o.seed = seed;
+    Scenario sc(ScenarioKind::Spin, o);
+    PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+    PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+    EXPECT_GE(adaptive.tracked, static_cast<std::size_t>(0.99 * sc.frames())) << "seed " << seed;
+    EXPECT_EQ(adaptive.resets, 0u) << "seed " << seed;
+    const auto [ateOff, ateAdaptive] = commonAte(sc.groundTruth(), off.estimate, adaptive.estimate);
+    std::printf("spin 150 frames, 0.10 rad/frame, seed %llu: off %zu tracked, ATE %.4f m; adaptive %zu tracked, ATE %.4f m\n",
+                static_cast<unsigned long long>(seed), off.tracked, ateOff, adaptive.tracked, ateAdaptive);
+    sumOff += ateOff;
+    sumAdaptive += ateAdaptive;
+  }
+  EXPECT_LE(sumAdaptive, 0.6 * sumOff) << "adaptive " << sumAdaptive << " m vs off " << sumOff << " m (sums)";
+}
+
 TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {
   // spin's second burst (script frames 95-155 at 0.15 rad/frame, blur, noise): slow, then the yaw
   // rate ramps up over 9 frames (frames 16-25 here), holds, and stops suddenly at frame 47. The
