@@ -154,6 +154,8 @@ RunSummary runSequence(const RunOptions& o) {
                         {"inliers", r.inliers},
                         {"keyframe", r.newKeyFrame},
                         {"relocalized", r.relocalized},
+                        {"reference_retry", r.referenceRetry},
+                        {"reference_pnp", r.referencePnP},
                         {"reset", r.reset},
                         {"theta", rep.theta},
                         {"theta_predicted", rep.thetaPredicted},

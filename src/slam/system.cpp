@@ -14,6 +14,8 @@ System::System(const Settings& settings, const SystemOptions& options)
   to.rgbd = options.rgbd;
   to.seed = options.seed;
   to.syntheticKeyFrames = options.syntheticKeyFrames;
+  to.referenceRetryRatio = options.referenceRetryRatio;
+  to.referencePnP = options.referencePnP;
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }
 

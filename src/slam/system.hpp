@@ -16,6 +16,8 @@ struct SystemOptions {
   bool sequential = false;
   std::uint64_t seed = 0;
   bool syntheticKeyFrames = true;  // Interpolation.allowKeyframes
+  float referenceRetryRatio = TrackingOptions{}.referenceRetryRatio;  // see TrackingOptions
+  bool referencePnP = TrackingOptions{}.referencePnP;
 };
 
 class System {

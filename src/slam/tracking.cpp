@@ -375,10 +375,20 @@ std::vector<cv::DMatch> Tracking::matchKeyFramePoints(const KeyFrame* kf, float 
 bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
   // Until the bag-of-words vocabulary lands this matches the reference keyframe's map points by
   // descriptor against the whole frame (ratio and orientation tests), which needs no pose prior.
+  // A ratio test against every feature of the frame is stricter than ORB-SLAM2's against the
+  // features of one vocabulary node: where it leaves too few matches (typically the first frame
+  // of a sudden turn, where the motion model has just failed) a looser ratio is tried. The pose
+  // is optimized from the last frame's, as ORB-SLAM2 does; where that leaves too few inliers (the
+  // frame turned too far from the last one) it is estimated from the matches alone (PnP RANSAC,
+  // as relocalization does). Either must still pass the local map's inlier count.
   KeyFrame* ref = referenceKF_;
   if (!ref) return false;
   std::vector<MapPoint*> mps;
-  auto matches = matchKeyFramePoints(ref, 0.7f, mps);
+  auto matches = matchKeyFramePoints(ref, options_.referenceRatio, mps);
+  if (matches.size() < 15 && options_.referenceRetryRatio > options_.referenceRatio) {
+    matches = matchKeyFramePoints(ref, options_.referenceRetryRatio, mps);
+    r.referenceRetry = true;
+  }
   r.matches = static_cast<int>(matches.size());
   if (matches.size() < 15) return false;
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
@@ -386,8 +396,32 @@ bool Tracking::trackReferenceKeyFrame(FrameResult& r) {
   for (const auto& m : matches) current_.points[m.trainIdx] = mps[m.queryIdx];
   current_.T_cw = last_.T_cw ? *last_.T_cw : ref->T_cw;
   int inliers = optimizeCurrentPose();
+  if (inliers < 10 && options_.referencePnP) {
+    inliers = poseFromMatches(matches, mps);
+    r.referencePnP = inliers >= 10;
+  }
   dropOutliers();
   return inliers >= 10;
+}
+
+int Tracking::poseFromMatches(const std::vector<cv::DMatch>& matches, const std::vector<MapPoint*>& mps) {
+  std::vector<Eigen::Vector3d> obj;
+  std::vector<Eigen::Vector2d> img;
+  for (const auto& m : matches) {
+    obj.push_back(mps[m.queryIdx]->position);
+    const cv::Point2f& p = current_.keysUn[m.trainIdx].pt;
+    img.emplace_back(p.x, p.y);
+  }
+  PnPParams pp;
+  pp.seed = options_.seed;
+  PnPResult pnp = estimatePosePnP(obj, img, rig_.camera, pp);
+  if (!pnp.success) return 0;
+  current_.T_cw = pnp.T_cw;
+  std::fill(current_.points.begin(), current_.points.end(), nullptr);
+  std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
+  for (std::size_t k = 0; k < matches.size(); ++k)
+    if (pnp.inliers[k]) current_.points[matches[k].trainIdx] = mps[matches[k].queryIdx];
+  return optimizeCurrentPose();
 }
 
 bool Tracking::relocalize(FrameResult& r) {
@@ -405,28 +439,11 @@ bool Tracking::relocalize(FrameResult& r) {
   for (auto it = all.rbegin(); it != all.rend() && static_cast<int>(candidates.size()) < options_.relocalizationKeyFrames; ++it)
     add(*it);
 
-  const PinholeCamera& cam = rig_.camera;
   for (KeyFrame* kf : candidates) {
     std::vector<MapPoint*> mps;
     auto matches = matchKeyFramePoints(kf, 0.75f, mps);
     if (matches.size() < 15) continue;
-    std::vector<Eigen::Vector3d> obj;
-    std::vector<Eigen::Vector2d> img;
-    for (const auto& m : matches) {
-      obj.push_back(mps[m.queryIdx]->position);
-      const cv::Point2f& p = current_.keysUn[m.trainIdx].pt;
-      img.emplace_back(p.x, p.y);
-    }
-    PnPParams pp;
-    pp.seed = options_.seed;
-    PnPResult pnp = estimatePosePnP(obj, img, cam, pp);
-    if (!pnp.success) continue;
-    current_.T_cw = pnp.T_cw;
-    std::fill(current_.points.begin(), current_.points.end(), nullptr);
-    std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
-    for (std::size_t k = 0; k < matches.size(); ++k)
-      if (pnp.inliers[k]) current_.points[matches[k].trainIdx] = mps[matches[k].queryIdx];
-    int good = optimizeCurrentPose();
+    const int good = poseFromMatches(matches, mps);
     if (good < 10) continue;
     dropOutliers();
     r.matches = good;

@@ -39,6 +39,13 @@ struct TrackingOptions {
   // A synthesized keyframe still joins the covisibility graph and bundle adjustment, and local
   // mapping triangulates points between it and real keyframes, checked in both.
   bool syntheticKeyFramePoints = false;
+  // Descriptor ratio of the reference-keyframe fallback (ORB-SLAM2's TrackReferenceKeyFrame: 0.7)
+  // and the looser one it retries with when fewer than 15 matches pass (equal: no retry)
+  float referenceRatio = 0.7f;
+  float referenceRetryRatio = 0.8f;
+  // where the pose optimized from the last frame's keeps too few inliers, the reference fallback
+  // estimates it from its matches alone (PnP RANSAC)
+  bool referencePnP = true;
 };
 
 // What happened to one frame.
@@ -55,6 +62,8 @@ struct FrameResult {
   bool motionModelUsed = false;
   bool newKeyFrame = false;
   bool relocalized = false;
+  bool referenceRetry = false;    // the reference-keyframe fallback retried with the looser ratio
+  bool referencePnP = false;      // ... and its pose came from PnP on its matches
   bool initialized = false;       // the map was (re)initialized on this frame
   bool reset = false;             // the map was reset on this frame
   double extractMs = 0.0, trackMs = 0.0;
@@ -139,6 +148,9 @@ class Tracking {
   void dropOutliers();        // forgets the associations marked as outliers
   // Descriptor matches (ratio + orientation tests) of a keyframe's map points against the current
   // frame; points[m.queryIdx] is the map point of match m. Empty with fewer than 15 points.
+  // PnP RANSAC on descriptor matches (keyframe point -> current keypoint), then the pose
+  // optimization; the current frame keeps the PnP inliers. Returns the inliers (0: no pose).
+  int poseFromMatches(const std::vector<cv::DMatch>& matches, const std::vector<MapPoint*>& mps);
   std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame* kf, float nnRatio, std::vector<MapPoint*>& points) const;
   bool needNewKeyFrame() const;
   void createNewKeyFrame();

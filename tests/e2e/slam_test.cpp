@@ -2,11 +2,15 @@
 // the exact ground truth. Margins are set to catch regressions, not to flatter.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "eval/ate.hpp"
+#include "geometry/se3.hpp"
 #include "slam_support.hpp"
 
 using namespace interpslam;
@@ -234,4 +238,69 @@ TEST(SlamE2E, ASynthesizedKeyFrameAddsNoPointsFromItsOwnDepth) {
   const int synthOwn = newestKeyFramePoints(true, synthesizedKf);
   EXPECT_TRUE(synthesizedKf);
   EXPECT_EQ(synthOwn, 0);
+}
+
+TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
+  // A frame that jumps away from the constant-velocity prediction (a turn that starts suddenly,
+  // blurred by its own speed) fails the motion model and falls back to matching the reference
+  // keyframe by descriptor. ORB-SLAM2's way (ratio 0.7, pose optimized from the last frame's) loses
+  // many of them; the retry with ratio 0.8 must track more, PnP on the matches more still, and
+  // every pose they give must be about as good as the ones the strict way gives.
+  Scenario sc = slowPan(45, 640, 480);
+  Settings s = settingsFor(sc);
+  Trajectory gt = sc.groundTruth();
+  const int base = 40;  // past the first 30 frames, where ORB-SLAM2's rules ask for 50 inliers
+  struct Outcome {
+    int tracked = 0, retried = 0, pnp = 0;
+    double worstDeg = 0.0;
+  };
+  auto jumps = [&](float retryRatio, bool pnp) {
+    SystemOptions o;
+    o.sequential = true;
+    o.referenceRetryRatio = retryRatio;
+    o.referencePnP = pnp;
+    System system(s, o);
+    for (int i = 0; i < base; ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+    }
+    system.tracking().setAllowReset(false);  // a lost jump must not reset the map
+    const Tracking::Snapshot snap = system.tracking().snapshot();
+    const SE3 lastCw = *system.tracking().lastPose();
+    Outcome out;
+    for (int k = 0; k < 12; ++k) {
+      system.tracking().restore(snap);
+      // jumps of 0.10 .. 0.43 rad (yaw with some roll) from the last frame's pose
+      const double a = 0.10 + 0.03 * k;
+      const Eigen::Vector3d axis = Eigen::Vector3d(0.0, 1.0, k % 2 ? 0.35 : -0.35).normalized();
+      const SE3 T_wc = sc.poseAt(base - 1) * SE3(expSO3(a * axis), Eigen::Vector3d::Zero());
+      RenderedImage img = sc.renderPose(T_wc);
+      // the blur of a fast turn (a horizontal box of 19 px) and noise
+      cv::Mat blurred, noise(img.colour.size(), img.colour.type());
+      cv::blur(img.colour, blurred, cv::Size(19, 1));
+      cv::RNG rng(k + 1);
+      rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+      blurred += noise;
+      FrameResult r = system.track(blurred, img.depth, gt[base].timestamp);
+      if (!r.tracked) continue;
+      ++out.tracked;
+      out.retried += r.referenceRetry;
+      out.pnp += r.referencePnP;
+      // the estimated motion from the last frame against the true one: identity when right
+      const SE3 err = ((*r.T_cw) * lastCw.inverse()) * (T_wc.inverse() * sc.poseAt(base - 1)).inverse();
+      out.worstDeg = std::max(out.worstDeg, rotationAngle(err.R) * 180.0 / M_PI);
+    }
+    std::printf("ratio retry %.1f, PnP %s: %d of 12 jumps tracked (%d retried, %d by PnP), worst rotation error %.2f deg\n",
+                retryRatio, pnp ? "yes" : "no", out.tracked, out.retried, out.pnp, out.worstDeg);
+    return out;
+  };
+  const Outcome strict = jumps(0.7f, false), retry = jumps(0.8f, false), both = jumps(0.8f, true);
+  EXPECT_GT(retry.tracked, strict.tracked);
+  EXPECT_GE(retry.retried, 1);
+  EXPECT_GT(both.tracked, retry.tracked);
+  EXPECT_GE(both.pnp, 1);
+  // blurred frames are tracked less exactly (the strict way: up to 1.2 deg); none may be far off
+  EXPECT_LT(strict.worstDeg, 3.0);
+  EXPECT_LT(retry.worstDeg, 3.0);
+  EXPECT_LT(both.worstDeg, 3.0);
 }
