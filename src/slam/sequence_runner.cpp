@@ -156,6 +156,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"relocalized", r.relocalized},
                         {"reference_retry", r.referenceRetry},
                         {"reference_pnp", r.referencePnP},
+                        {"rescued", r.rescued},
                         {"reset", r.reset},
                         {"theta", rep.theta},
                         {"theta_predicted", rep.thetaPredicted},

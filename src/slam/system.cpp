@@ -16,6 +16,7 @@ System::System(const Settings& settings, const SystemOptions& options)
   to.syntheticKeyFrames = options.syntheticKeyFrames;
   to.referenceRetryRatio = options.referenceRetryRatio;
   to.referencePnP = options.referencePnP;
+  to.relocalizeAtOnce = options.relocalizeAtOnce;
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }
 

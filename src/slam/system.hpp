@@ -18,6 +18,7 @@ struct SystemOptions {
   bool syntheticKeyFrames = true;  // Interpolation.allowKeyframes
   float referenceRetryRatio = TrackingOptions{}.referenceRetryRatio;  // see TrackingOptions
   bool referencePnP = TrackingOptions{}.referencePnP;
+  bool relocalizeAtOnce = TrackingOptions{}.relocalizeAtOnce;
 };
 
 class System {

@@ -111,8 +111,15 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
       } else {
         ok = trackReferenceKeyFrame(r);
       }
+      // ORB-SLAM2 declares the frame lost here and relocalizes from the next one; the frame itself
+      // is tried against the relocalization candidates at once (the reference keyframe may not be
+      // the one that sees it best: after a sudden turn back, an older one does)
+      if (!ok && options_.relocalizeAtOnce) {
+        ok = relocalize(r, /*lost=*/false);
+        r.rescued = ok;
+      }
     } else {
-      ok = relocalize(r);
+      ok = relocalize(r, /*lost=*/true);
       r.relocalized = ok;
     }
     current_.referenceKF = referenceKF_;
@@ -424,7 +431,7 @@ int Tracking::poseFromMatches(const std::vector<cv::DMatch>& matches, const std:
   return optimizeCurrentPose();
 }
 
-bool Tracking::relocalize(FrameResult& r) {
+bool Tracking::relocalize(FrameResult& r, bool lost) {
   // Candidate keyframes: the most recent ones and the last reference keyframe's neighbours.
   std::vector<KeyFrame*> all = map_.keyFrames();
   std::vector<KeyFrame*> candidates;
@@ -448,8 +455,10 @@ bool Tracking::relocalize(FrameResult& r) {
     dropOutliers();
     r.matches = good;
     referenceKF_ = kf;
-    lastRelocFrameId_ = current_.id;
-    lastRelocClock_ = clock_;
+    if (lost) {  // ORB-SLAM2's rules after a relocalization (the motion model was lost with the track)
+      lastRelocFrameId_ = current_.id;
+      lastRelocClock_ = clock_;
+    }
     return true;
   }
   return false;

@@ -46,6 +46,9 @@ struct TrackingOptions {
   // where the pose optimized from the last frame's keeps too few inliers, the reference fallback
   // estimates it from its matches alone (PnP RANSAC)
   bool referencePnP = true;
+  // a frame that fails the motion model and the reference keyframe is tried against the
+  // relocalization candidates at once, not declared lost
+  bool relocalizeAtOnce = true;
 };
 
 // What happened to one frame.
@@ -64,6 +67,7 @@ struct FrameResult {
   bool relocalized = false;
   bool referenceRetry = false;    // the reference-keyframe fallback retried with the looser ratio
   bool referencePnP = false;      // ... and its pose came from PnP on its matches
+  bool rescued = false;           // failed both, tracked against the relocalization candidates at once
   bool initialized = false;       // the map was (re)initialized on this frame
   bool reset = false;             // the map was reset on this frame
   double extractMs = 0.0, trackMs = 0.0;
@@ -140,7 +144,9 @@ class Tracking {
   void checkReplacedInLastFrame();
   bool trackWithMotionModel(FrameResult& r);
   bool trackReferenceKeyFrame(FrameResult& r);
-  bool relocalize(FrameResult& r);
+  // lost: the track was lost before this frame (else: the frame failed both the motion model and
+  // the reference keyframe, and is tried at once)
+  bool relocalize(FrameResult& r, bool lost);
   bool trackLocalMap(FrameResult& r);
   void updateLocalMap();
   int searchLocalPoints();

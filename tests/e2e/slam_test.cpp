@@ -251,14 +251,15 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   Trajectory gt = sc.groundTruth();
   const int base = 40;  // past the first 30 frames, where ORB-SLAM2's rules ask for 50 inliers
   struct Outcome {
-    int tracked = 0, retried = 0, pnp = 0;
+    int tracked = 0, retried = 0, pnp = 0, rescued = 0;
     double worstDeg = 0.0;
   };
-  auto jumps = [&](float retryRatio, bool pnp) {
+  auto jumps = [&](float retryRatio, bool pnp, bool atOnce) {
     SystemOptions o;
     o.sequential = true;
     o.referenceRetryRatio = retryRatio;
     o.referencePnP = pnp;
+    o.relocalizeAtOnce = atOnce;
     System system(s, o);
     for (int i = 0; i < base; ++i) {
       RenderedImage img = sc.renderFrame(i);
@@ -271,8 +272,8 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
     for (int k = 0; k < 12; ++k) {
       system.tracking().restore(snap);
       // jumps of 0.10 .. 0.43 rad (yaw with some roll) from the last frame's pose
-      const double a = 0.10 + 0.03 * k;
-      const Eigen::Vector3d axis = Eigen::Vector3d(0.0, 1.0, k % 2 ? 0.35 : -0.35).normalized();
+      const double a = 0.10 + 0.06 * k;
+      const Eigen::Vector3d axis = Eigen::Vector3d(0.0, k % 2 ? 1.0 : -1.0, k % 4 < 2 ? 0.35 : -0.35).normalized();
       const SE3 T_wc = sc.poseAt(base - 1) * SE3(expSO3(a * axis), Eigen::Vector3d::Zero());
       RenderedImage img = sc.renderPose(T_wc);
       // the blur of a fast turn (a horizontal box of 19 px) and noise
@@ -286,15 +287,19 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
       ++out.tracked;
       out.retried += r.referenceRetry;
       out.pnp += r.referencePnP;
+      out.rescued += r.rescued;
       // the estimated motion from the last frame against the true one: identity when right
       const SE3 err = ((*r.T_cw) * lastCw.inverse()) * (T_wc.inverse() * sc.poseAt(base - 1)).inverse();
       out.worstDeg = std::max(out.worstDeg, rotationAngle(err.R) * 180.0 / M_PI);
     }
-    std::printf("ratio retry %.1f, PnP %s: %d of 12 jumps tracked (%d retried, %d by PnP), worst rotation error %.2f deg\n",
-                retryRatio, pnp ? "yes" : "no", out.tracked, out.retried, out.pnp, out.worstDeg);
+    std::printf("ratio retry %.1f, PnP %s, relocalization at once %s: %d of 12 jumps tracked (%d retried, %d by PnP, %d "
+                "rescued), worst rotation error %.2f deg\n",
+                retryRatio, pnp ? "yes" : "no", atOnce ? "yes" : "no", out.tracked, out.retried, out.pnp, out.rescued,
+                out.worstDeg);
     return out;
   };
-  const Outcome strict = jumps(0.7f, false), retry = jumps(0.8f, false), both = jumps(0.8f, true);
+  const Outcome strict = jumps(0.7f, false, false), retry = jumps(0.8f, false, false), both = jumps(0.8f, true, false),
+                all = jumps(0.8f, true, true);
   EXPECT_GT(retry.tracked, strict.tracked);
   EXPECT_GE(retry.retried, 1);
   EXPECT_GT(both.tracked, retry.tracked);
@@ -303,4 +308,46 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   EXPECT_LT(strict.worstDeg, 3.0);
   EXPECT_LT(retry.worstDeg, 3.0);
   EXPECT_LT(both.worstDeg, 3.0);
+}
+
+TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
+  // After a pan of about 2 rad the camera snaps back to where it looked 70 frames ago: the motion
+  // model and the reference keyframe (a recent one) cannot see it, an early keyframe can. ORB-SLAM2
+  // loses the frame (and relocalizes from the next one); relocalizeAtOnce tracks it.
+  ScenarioOptions so;
+  so.frames = 85;
+  so.rate = 0.03;
+  so.seed = 3;
+  Scenario sc(ScenarioKind::SlowPan, so);
+  Settings s = settingsFor(sc);
+  Trajectory gt = sc.groundTruth();
+  const int base = 80;
+  const int back = 10;
+  auto turnBack = [&](bool atOnce) {
+    SystemOptions o;
+    o.sequential = true;
+    o.relocalizeAtOnce = atOnce;
+    System system(s, o);
+    for (int i = 0; i < base; ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+    }
+    const SE3 lastCw = *system.tracking().lastPose();
+    const SE3 T_wc = sc.poseAt(back);
+    RenderedImage img = sc.renderPose(T_wc);
+    FrameResult r = system.track(img.colour, img.depth, gt[base].timestamp);
+    if (r.tracked) {
+      const SE3 err = ((*r.T_cw) * lastCw.inverse()) * (T_wc.inverse() * sc.poseAt(base - 1)).inverse();
+      std::printf("relocalization at once %s: tracked, rotation error %.3f deg, %d inliers\n", atOnce ? "yes" : "no",
+                  rotationAngle(err.R) * 180.0 / M_PI, r.inliers);
+      EXPECT_LT(rotationAngle(err.R) * 180.0 / M_PI, 1.0);
+    }
+    return r;
+  };
+  const double turn = rotationAngle(sc.poseAt(base - 1).R.transpose() * sc.poseAt(back).R);
+  EXPECT_GT(turn, 0.8) << "the turn back should be large";
+  const FrameResult orb = turnBack(false), once = turnBack(true);
+  EXPECT_FALSE(orb.tracked);
+  EXPECT_TRUE(once.tracked);
+  EXPECT_TRUE(once.rescued);
 }
