@@ -59,6 +59,9 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   EXPECT_EQ(j["interpolation"]["implausible_attempts"], 0);
   for (const char* k : {"median", "mean", "p95", "max"}) EXPECT_TRUE(j["tracking_ms"].contains(k)) << k;
   EXPECT_EQ(j["per_frame"].size(), 40u);
+  for (const char* k : {"state", "matches", "inliers", "relocalized", "reference_retry", "reference_pnp", "rescued",
+                        "theta", "interpolated", "synthesized"})
+    EXPECT_TRUE(j["per_frame"][0].contains(k)) << k;
   // the evaluation reads what run wrote
   auto e = runCli("eval '" + (seq() / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
   ASSERT_EQ(e.exitCode, 0) << e.output;
