@@ -213,6 +213,33 @@ TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {
   EXPECT_LE(rmsPaper, 0.95 * rmsOff) << "paper " << rmsPaper << " deg vs off " << rmsOff << " deg";
 }
 
+TEST(InterpolationSlam, EveryPolicyTracksTheSuddenTurnBack) {
+  // spin script frames 140-199 at 0.10 rad/frame: a burst, then (frame 38 here) a sudden turn back
+  // towards what the camera saw before it. The motion model fails there for every policy; with
+  // ORB-SLAM2's fallback (the reference keyframe only, ratio 0.7, pose from the last frame's)
+  // paper lost that frame on every seed and off reset on one. The sturdier fallback (ratio retry,
+  // PnP, relocalization candidates at once) must track every frame, so paper >= off holds there.
+  for (std::uint64_t seed : {1, 2, 3}) {
+    ScenarioOptions o;
+    o.frames = 60;
+    o.start = 140;
+    o.width = 640;
+    o.height = 480;
+    o.noiseSigma = 2.0;
+    o.blurSamples = 5;
+    o.seed = seed;
+    Scenario sc(ScenarioKind::Spin, o);
+    PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+    PolicyRun paper = runPolicy(sc, InterpolationPolicy::Paper);
+    std::printf("sudden turn back, seed %llu: off %zu tracked, %zu resets; paper %zu tracked, %zu resets\n",
+                static_cast<unsigned long long>(seed), off.tracked, off.resets, paper.tracked, paper.resets);
+    EXPECT_EQ(off.tracked, 60u) << "seed " << seed;
+    EXPECT_EQ(paper.tracked, 60u) << "seed " << seed;
+    EXPECT_EQ(off.resets + paper.resets, 0u) << "seed " << seed;
+    EXPECT_GT(paper.synthesized, 10u) << "seed " << seed;
+  }
+}
+
 TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
   ScenarioOptions o;
   o.frames = 60;
