@@ -152,11 +152,11 @@ class Tracking {
   int searchLocalPoints();
   int optimizeCurrentPose();  // returns inliers; marks outliers
   void dropOutliers();        // forgets the associations marked as outliers
-  // Descriptor matches (ratio + orientation tests) of a keyframe's map points against the current
-  // frame; points[m.queryIdx] is the map point of match m. Empty with fewer than 15 points.
   // PnP RANSAC on descriptor matches (keyframe point -> current keypoint), then the pose
   // optimization; the current frame keeps the PnP inliers. Returns the inliers (0: no pose).
   int poseFromMatches(const std::vector<cv::DMatch>& matches, const std::vector<MapPoint*>& mps);
+  // Descriptor matches (ratio + orientation tests) of a keyframe's map points against the current
+  // frame; points[m.queryIdx] is the map point of match m. Empty with fewer than 15 points.
   std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame* kf, float nnRatio, std::vector<MapPoint*>& points) const;
   bool needNewKeyFrame() const;
   void createNewKeyFrame();
