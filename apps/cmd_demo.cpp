@@ -42,6 +42,7 @@ struct DemoOptions {
   double noise = -1.0;  // -1: the scenario's demo default
   bool threaded = false;
   std::string allowKeyframes;  // yes|no; empty: the settings' default
+  std::string fallback = "sturdy";
   std::string windows;         // "111-141,233-268": frame ranges for a windowed RPE rot
   bool quiet = false;
 };
@@ -95,6 +96,8 @@ int runDemo(const DemoOptions& o) {
   if (!(o.start >= 0 && o.start <= 1e6)) throw Error("--start: expected 0 or more frames into the script");
   if (!o.allowKeyframes.empty() && o.allowKeyframes != "yes" && o.allowKeyframes != "no")
     throw Error("--allow-keyframes: expected yes or no, got '" + o.allowKeyframes + "'");
+  if (o.fallback != "sturdy" && o.fallback != "orbslam2")
+    throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
   if (kind == ScenarioKind::SlowPan)
     throw Error("--scenario: the demo runs pioneer, spin (RGB-D) or street-turns (monocular)");
@@ -171,6 +174,7 @@ int runDemo(const DemoOptions& o) {
       ro.policy = policy;
       ro.interpolator = o.interpolator;
       if (!o.allowKeyframes.empty()) ro.allowKeyframes = o.allowKeyframes == "yes";
+      ro.fallback = o.fallback;
       std::printf("running SLAM (%s, interpolation %s) ...\n", street ? "monocular" : "RGB-D", policy.c_str());
       std::fflush(stdout);
       Row r;
@@ -274,8 +278,9 @@ int runDemo(const DemoOptions& o) {
               " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
               " them. ATE common: over the frames every policy tracked; ATE rot: orientation error over them after\n"
               " the same alignment; RPE rot: rotation error between consecutive ones. Interpolator: %s;\n"
-              " synthesized keyframes: %s)\n",
-              o.interpolator.c_str(), o.allowKeyframes.empty() ? "yes (the default)" : o.allowKeyframes.c_str());
+              " synthesized keyframes: %s; reference fallback of every policy: %s)\n",
+              o.interpolator.c_str(), o.allowKeyframes.empty() ? "yes (the default)" : o.allowKeyframes.c_str(),
+              o.fallback == "sturdy" ? "sturdy (the default)" : "ORB-SLAM2's");
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
@@ -306,6 +311,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_option("--allow-keyframes", o->allowKeyframes,
                   "yes|no: may synthesized frames become keyframes (default: the settings')");
+  app->add_option("--fallback", o->fallback,
+                  "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   app->add_option("--windows", o->windows,
                   "Frame ranges FIRST-LAST, comma separated (e.g. 111-141,233-268): also report the RPE rot inside them");
   app->add_flag("--quiet", o->quiet, "No progress lines");

@@ -96,6 +96,8 @@ RunSummary runSequence(const RunOptions& o) {
   dataset = openDataset(o.dataset, dataset->format(), dopt);
   InterpolationConfig ic = interpolationConfig(settings, o);
   const bool allowKeyframes = o.allowKeyframes.value_or(settings.interpolation.allowKeyframes);
+  if (o.fallback != "sturdy" && o.fallback != "orbslam2")
+    throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
@@ -106,6 +108,11 @@ RunSummary runSequence(const RunOptions& o) {
   so.sequential = o.sequential;
   so.seed = o.seed;
   so.syntheticKeyFrames = allowKeyframes;
+  if (o.fallback == "orbslam2") {
+    so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
+    so.referencePnP = false;
+    so.relocalizeAtOnce = false;
+  }
   System system(settings, so);
   InterpolatingTracker tracker(system, ic, settings.camera);
   std::size_t n = (dataset->size() + o.stride - 1) / o.stride;
@@ -213,6 +220,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"inliers_per_frame", s.meanInliers},
       {"wall_seconds", s.wallSeconds},
       {"fps", s.fps},
+      {"fallback", o.fallback},
       {"interpolation",
        {{"policy", s.policy},
         {"interpolator", s.interpolator},

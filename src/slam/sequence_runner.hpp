@@ -34,6 +34,10 @@ struct RunOptions {
   std::optional<int> maxInterpolated;
   std::optional<bool> allowKeyframes;
   std::string modelPath;                    // sepconv ONNX
+  // The reference-keyframe fallback when the motion model fails: "sturdy" (default: ratio retry,
+  // PnP, relocalization candidates at once) or "orbslam2" (the reference keyframe only, ratio 0.7,
+  // pose from the last frame's: the exact baseline)
+  std::string fallback = "sturdy";
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,

@@ -47,7 +47,7 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --blur 0" + o, "--blur"},                  {"demo --noise -3" + o, "--noise"},
       {"demo --frames 10" + o, "--frames"},             {"demo --interpolator magic" + o, "--interpolator"},
       {"demo --scenario slow-pan" + o, "--scenario"},   {"demo --bogus" + o, "bogus"},
-      {"demo --allow-keyframes maybe" + o, "--allow-keyframes"},
+      {"demo --allow-keyframes maybe" + o, "--allow-keyframes"}, {"demo --fallback bogus" + o, "--fallback"},
       {"demo --windows 5" + o, "--windows"},            {"demo --windows 20-5" + o, "--windows"},
       {"demo --windows 5-x" + o, "--windows"},          {"demo --frames 40 --windows 5-400" + o, "--windows"},
       {"demo --start -3" + o, "--start"},               {"demo --start 425" + o, "--start"},

@@ -55,6 +55,7 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   EXPECT_EQ(j["tracked"], 40);
   EXPECT_EQ(j["mode"], "rgbd");
   EXPECT_EQ(j["interpolation"]["policy"], "adaptive");  // the default; slow-pan never needs it
+  EXPECT_EQ(j["fallback"], "sturdy");                     // the default
   EXPECT_EQ(j["interpolation"]["synthesized_frames"], 0);
   EXPECT_EQ(j["interpolation"]["implausible_attempts"], 0);
   for (const char* k : {"median", "mean", "p95", "max"}) EXPECT_TRUE(j["tracking_ms"].contains(k)) << k;
@@ -66,6 +67,20 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   auto e = runCli("eval '" + (seq() / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
   ASSERT_EQ(e.exitCode, 0) << e.output;
   EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.05);
+}
+
+TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + out.path().string() + "' --sequential --quiet --interp off --fallback orbslam2 --max-frames 10");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  EXPECT_EQ(j["fallback"], "orbslam2");
+  EXPECT_EQ(j["tracked"], 10);
+  for (const auto& f : j["per_frame"]) {
+    EXPECT_FALSE(f["reference_retry"].get<bool>());
+    EXPECT_FALSE(f["rescued"].get<bool>());
+  }
 }
 
 TEST_F(RunCli, StrideUsesEveryNthFrame) {
@@ -113,6 +128,8 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 0" + o, "--stride"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 40" + o, "--stride"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride x" + o, "--stride"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --fallback bogus" + o, "--fallback"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "'" + o + " --fallback", "--fallback"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
