@@ -74,6 +74,20 @@ std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, c
   return {computeAte(gt, ca, AlignMode::Se3).stats.rmse, computeAte(gt, cb, AlignMode::Se3).stats.rmse};
 }
 
+// `frames` frames of the blurred, noisy spin script from script frame `start`, 640x480.
+Scenario spinPart(double start, int frames, double rate, std::uint64_t seed) {
+  ScenarioOptions o;
+  o.frames = frames;
+  o.start = start;
+  o.rate = rate;
+  o.width = 640;
+  o.height = 480;
+  o.noiseSigma = 2.0;
+  o.blurSamples = 5;
+  o.seed = seed;
+  return Scenario(ScenarioKind::Spin, o);
+}
+
 }  // namespace
 
 TEST(InterpolationSlam, PioneerTurnOnTheSpotAdaptiveBeatsOff) {
@@ -168,16 +182,7 @@ TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {
   double sumOff = 0, sumPaper = 0;
   int pairs = 0;
   for (std::uint64_t seed : {1, 2, 3}) {
-    ScenarioOptions o;
-    o.frames = 60;
-    o.start = 95;
-    o.rate = 0.15;
-    o.width = 640;
-    o.height = 480;
-    o.noiseSigma = 2.0;
-    o.blurSamples = 5;
-    o.seed = seed;
-    Scenario sc(ScenarioKind::Spin, o);
+    Scenario sc = spinPart(95, 60, 0.15, seed);
     PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
     PolicyRun paper = runPolicy(sc, InterpolationPolicy::Paper);
     EXPECT_GE(paper.tracked, off.tracked) << "seed " << seed;
@@ -220,15 +225,7 @@ TEST(InterpolationSlam, EveryPolicyTracksTheSuddenTurnBack) {
   // paper lost that frame on every seed and off reset on one. The sturdier fallback (ratio retry,
   // PnP, relocalization candidates at once) must track every frame, so paper >= off holds there.
   for (std::uint64_t seed : {1, 2, 3}) {
-    ScenarioOptions o;
-    o.frames = 60;
-    o.start = 140;
-    o.width = 640;
-    o.height = 480;
-    o.noiseSigma = 2.0;
-    o.blurSamples = 5;
-    o.seed = seed;
-    Scenario sc(ScenarioKind::Spin, o);
+    Scenario sc = spinPart(140, 60, 0.10, seed);
     PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
     PolicyRun paper = runPolicy(sc, InterpolationPolicy::Paper);
     std::printf("sudden turn back, seed %llu: off %zu tracked, %zu resets; paper %zu tracked, %zu resets\n",
@@ -270,7 +267,9 @@ TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
     EXPECT_EQ(r.tracked, off.tracked) << toString(p);
     EXPECT_EQ(r.lost, 0u) << toString(p);
     EXPECT_EQ(r.resets, 0u) << toString(p);
-    if (p == InterpolationPolicy::Always) EXPECT_GT(r.synthesized, 20u);
+    if (p == InterpolationPolicy::Always) {
+      EXPECT_GT(r.synthesized, 20u);
+    }
   }
 }
 

@@ -27,6 +27,15 @@ Scenario slowPan(int frames, int w = 320, int h = 240) {
   return Scenario(ScenarioKind::SlowPan, o);
 }
 
+// Tracks frames [0, n) of the scenario (RGB-D), each expected to track.
+void trackFirstFrames(System& system, const Scenario& sc, int n) {
+  const Trajectory gt = sc.groundTruth();
+  for (int i = 0; i < n; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+  }
+}
+
 }  // namespace
 
 TEST(SlamE2E, SlowPanRgbdIsAccurateAndNeverLost) {
@@ -187,7 +196,9 @@ TEST(SlamE2E, ADeferredKeyFrameIsMadeOnlyWhenCommitted) {
     EXPECT_FALSE(r.newKeyFrame) << i;
     EXPECT_EQ(system.numKeyFrames(), before) << i;
     committed = system.commitDeferredKeyFrame();
-    if (committed) EXPECT_EQ(system.numKeyFrames(), before + 1) << i;
+    if (committed) {
+      EXPECT_EQ(system.numKeyFrames(), before + 1) << i;
+    }
   }
   ASSERT_TRUE(committed) << "no frame asked for a keyframe";
   EXPECT_FALSE(system.commitDeferredKeyFrame()) << "a keyframe is committed once";
@@ -261,10 +272,7 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
     o.referencePnP = pnp;
     o.relocalizeAtOnce = atOnce;
     System system(s, o);
-    for (int i = 0; i < base; ++i) {
-      RenderedImage img = sc.renderFrame(i);
-      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-    }
+    trackFirstFrames(system, sc, base);
     system.tracking().setAllowReset(false);  // a lost jump must not reset the map
     const Tracking::Snapshot snap = system.tracking().snapshot();
     const SE3 lastCw = *system.tracking().lastPose();
@@ -308,6 +316,9 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   EXPECT_LT(strict.worstDeg, 3.0);
   EXPECT_LT(retry.worstDeg, 3.0);
   EXPECT_LT(both.worstDeg, 3.0);
+  // relocalization at once only adds (here every keyframe sees what the reference keyframe sees)
+  EXPECT_GE(all.tracked, both.tracked);
+  EXPECT_LT(all.worstDeg, 3.0);
 }
 
 TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
@@ -328,10 +339,7 @@ TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
     o.sequential = true;
     o.relocalizeAtOnce = atOnce;
     System system(s, o);
-    for (int i = 0; i < base; ++i) {
-      RenderedImage img = sc.renderFrame(i);
-      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-    }
+    trackFirstFrames(system, sc, base);
     const SE3 lastCw = *system.tracking().lastPose();
     const SE3 T_wc = sc.poseAt(back);
     RenderedImage img = sc.renderPose(T_wc);
