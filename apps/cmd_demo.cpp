@@ -43,6 +43,7 @@ struct DemoOptions {
   bool threaded = false;
   std::string allowKeyframes;  // yes|no; empty: the settings' default
   std::string fallback = "sturdy";
+  bool realtime = false;
   std::string windows;         // "111-141,233-268": frame ranges for a windowed RPE rot
   bool quiet = false;
 };
@@ -98,6 +99,7 @@ int runDemo(const DemoOptions& o) {
     throw Error("--allow-keyframes: expected yes or no, got '" + o.allowKeyframes + "'");
   if (o.fallback != "sturdy" && o.fallback != "orbslam2")
     throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
+  if (o.realtime && !o.threaded) throw Error("--realtime: needs --threaded (local mapping on its own thread)");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
   if (kind == ScenarioKind::SlowPan)
     throw Error("--scenario: the demo runs pioneer, spin (RGB-D) or street-turns (monocular)");
@@ -175,6 +177,7 @@ int runDemo(const DemoOptions& o) {
       ro.interpolator = o.interpolator;
       if (!o.allowKeyframes.empty()) ro.allowKeyframes = o.allowKeyframes == "yes";
       ro.fallback = o.fallback;
+      ro.realtime = o.realtime;
       std::printf("running SLAM (%s, interpolation %s) ...\n", street ? "monocular" : "RGB-D", policy.c_str());
       std::fflush(stdout);
       Row r;
@@ -311,6 +314,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_option("--allow-keyframes", o->allowKeyframes,
                   "yes|no: may synthesized frames become keyframes (default: the settings')");
+  app->add_flag("--realtime", o->realtime,
+                "With --threaded: feed frames at the sequence's own rate, as a live camera would");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   app->add_option("--windows", o->windows,

@@ -32,6 +32,8 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
+  app->add_flag("--realtime", o->realtime,
+                "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf] {

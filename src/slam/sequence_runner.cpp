@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "io/trajectory.hpp"
 #include "slam/system.hpp"
@@ -96,6 +97,8 @@ RunSummary runSequence(const RunOptions& o) {
   dataset = openDataset(o.dataset, dataset->format(), dopt);
   InterpolationConfig ic = interpolationConfig(settings, o);
   const bool allowKeyframes = o.allowKeyframes.value_or(settings.interpolation.allowKeyframes);
+  if (o.realtime && o.sequential)
+    throw Error("--realtime: needs local mapping on its own thread (not --sequential)");
   if (o.fallback != "sturdy" && o.fallback != "orbslam2")
     throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
   std::error_code ec;
@@ -128,9 +131,15 @@ RunSummary runSequence(const RunOptions& o) {
   std::vector<double> trackMs, extractMs;
   double matches = 0, inliers = 0;
   auto t0 = std::chrono::steady_clock::now();
+  double firstStamp = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t index = i * o.stride;
     FrameData f = dataset->load(index);
+    if (o.realtime) {
+      if (i == 0) firstStamp = f.timestamp;
+      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(f.timestamp - firstStamp)));
+    }
     RealFrameReport rep = tracker.process(f.image, f.depth, f.timestamp);
     const FrameResult& r = rep.result;
     s.synthesizedFrames += rep.synthesizedTotal;
@@ -221,6 +230,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"wall_seconds", s.wallSeconds},
       {"fps", s.fps},
       {"fallback", o.fallback},
+      {"realtime", o.realtime},
       {"interpolation",
        {{"policy", s.policy},
         {"interpolator", s.interpolator},

@@ -38,6 +38,10 @@ struct RunOptions {
   // PnP, relocalization candidates at once) or "orbslam2" (the reference keyframe only, ratio 0.7,
   // pose from the last frame's: the exact baseline)
   std::string fallback = "sturdy";
+  // Threaded runs only: feed each frame no earlier than its timestamp after the first frame's (as
+  // ORB-SLAM2's examples do), so local mapping gets the time a live camera would give it. Without
+  // it frames come as fast as tracking takes them and local mapping falls behind.
+  bool realtime = false;
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,

@@ -48,6 +48,7 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --frames 10" + o, "--frames"},             {"demo --interpolator magic" + o, "--interpolator"},
       {"demo --scenario slow-pan" + o, "--scenario"},   {"demo --bogus" + o, "bogus"},
       {"demo --allow-keyframes maybe" + o, "--allow-keyframes"}, {"demo --fallback bogus" + o, "--fallback"},
+      {"demo --realtime" + o, "--realtime"},
       {"demo --windows 5" + o, "--windows"},            {"demo --windows 20-5" + o, "--windows"},
       {"demo --windows 5-x" + o, "--windows"},          {"demo --frames 40 --windows 5-400" + o, "--windows"},
       {"demo --start -3" + o, "--start"},               {"demo --start 425" + o, "--start"},

@@ -83,6 +83,21 @@ TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
   }
 }
 
+TEST_F(RunCli, RealtimeFeedsFramesAtTheirTimestamps) {
+  // a threaded run with --realtime takes at least as long as the sequence lasts (not a speed
+  // check: the lower bound is what pacing guarantees) and tracks it
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + out.path().string() + "' --realtime --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  EXPECT_EQ(j["realtime"], true);
+  EXPECT_EQ(j["tracked"], 40);
+  Trajectory gt = readTumTrajectory(seq() / "groundtruth.txt");
+  const double span = gt.back().timestamp - gt.front().timestamp;
+  EXPECT_GE(j["wall_seconds"].get<double>(), 0.95 * span) << "span " << span << " s";
+}
+
 TEST_F(RunCli, StrideUsesEveryNthFrame) {
   TempDir out;
   auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
@@ -130,6 +145,7 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride x" + o, "--stride"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --fallback bogus" + o, "--fallback"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "'" + o + " --fallback", "--fallback"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --realtime" + o, "--realtime"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
