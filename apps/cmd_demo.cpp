@@ -276,14 +276,15 @@ int runDemo(const DemoOptions& o) {
                     n ? std::sqrt(sum / n) : 0.0, n);
       }
   }
-  std::printf("(off: the ORB-SLAM2 baseline; paper: one synthesized frame after a frame that rotated more than\n"
-              " beta = 0.03 rad/frame; always: one between every pair; adaptive: enough synthesized frames for\n"
-              " steps of at most beta from the predicted rotation, and a failed frame retried through 1, 2, 4 of\n"
-              " them. ATE common: over the frames every policy tracked; ATE rot: orientation error over them after\n"
-              " the same alignment; RPE rot: rotation error between consecutive ones. Interpolator: %s;\n"
-              " synthesized keyframes: %s; reference fallback of every policy: %s)\n",
+  std::printf("(off: no interpolation, the ORB-SLAM2 baseline; paper: one synthesized frame after a frame\n"
+              " that rotated more than beta = 0.03 rad/frame; always: one between every pair; adaptive: enough\n"
+              " synthesized frames for steps of at most beta from the predicted rotation, and a failed frame\n"
+              " retried through 1, 2, 4 of them. ATE common: over the frames every policy tracked; ATE rot:\n"
+              " orientation error over them after the same alignment; RPE rot: rotation error between\n"
+              " consecutive ones. Interpolator: %s; synthesized keyframes: %s; reference-keyframe\n"
+              " fallback of every policy, off included: %s)\n",
               o.interpolator.c_str(), o.allowKeyframes.empty() ? "yes (the default)" : o.allowKeyframes.c_str(),
-              o.fallback == "sturdy" ? "sturdy (the default)" : "ORB-SLAM2's");
+              o.fallback == "sturdy" ? "sturdy (the default; --fallback orbslam2: ORB-SLAM2's)" : "ORB-SLAM2's");
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
