@@ -17,6 +17,7 @@ System::System(const Settings& settings, const SystemOptions& options)
   to.referenceRetryRatio = options.referenceRetryRatio;
   to.referencePnP = options.referencePnP;
   to.relocalizeAtOnce = options.relocalizeAtOnce;
+  to.afterSynthesized = options.afterSynthesized.value_or(options.rgbd ? AfterSynthesized::Union : AfterSynthesized::LastReal);
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }
 

@@ -2,6 +2,7 @@
 // System: the SLAM pipeline for one sequence. Tracking runs on the caller's thread; local mapping
 // runs on its own thread, or inline after every frame with `sequential` (bit-for-bit repeatable).
 #include <memory>
+#include <optional>
 
 #include "io/settings.hpp"
 #include "io/trajectory.hpp"
@@ -19,6 +20,8 @@ struct SystemOptions {
   float referenceRetryRatio = TrackingOptions{}.referenceRetryRatio;  // see TrackingOptions
   bool referencePnP = TrackingOptions{}.referencePnP;
   bool relocalizeAtOnce = TrackingOptions{}.relocalizeAtOnce;
+  // unset: Union for RGB-D, LastReal for monocular (see AfterSynthesized)
+  std::optional<AfterSynthesized> afterSynthesized;
 };
 
 class System {

@@ -1,5 +1,6 @@
 #include "slam/tracking.hpp"
 
+
 #include <algorithm>
 #include <chrono>
 #include <mutex>
@@ -297,20 +298,18 @@ bool Tracking::trackWithMotionModel(FrameResult& r) {
   std::fill(current_.points.begin(), current_.points.end(), nullptr);
   std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
 
-  // the last frame's points, projected with the predicted pose. RGB-D: a real frame after
-  // synthesized ones also gets the last real frame's points, with their descriptors from a real
-  // image (the synthesized frame found fewer, on an interpolated image): the synthesized frames
-  // give the prediction, the real frames the appearance. Monocular keeps the synthesized frame's
-  // points only: with the real frame's too, street-turns drifted more on every seed (measured,
-  // not understood; see README)
+  // the last frame's points, projected with the predicted pose. A real frame after synthesized
+  // ones (TrackingOptions::afterSynthesized): Union (RGB-D) also gets the last real frame's points
+  // that the synthesized frame lacks, with descriptors from a real image; LastReal (monocular) gets
+  // the last real frame's points only, the synthesized frames give just the predicted pose
   Candidates c;
   const PinholeCamera& cam = rig_.camera;
   std::unordered_set<const MapPoint*> seen;
-  const bool withReal =
-      options_.rgbd && !current_.synthetic && last_.synthetic && lastReal_.T_cw && lastReal_.size() > 0;
-  if (withReal)
+  const bool afterSynth = !current_.synthetic && last_.synthetic && lastReal_.T_cw && lastReal_.size() > 0;
+  const bool lastRealOnly = afterSynth && options_.afterSynthesized == AfterSynthesized::LastReal;
+  if (afterSynth && !lastRealOnly)
     for (const MapPoint* mp : last_.points) seen.insert(mp);
-  for (const Frame* f : {&last_, withReal ? &lastReal_ : nullptr}) {
+  for (const Frame* f : {lastRealOnly ? nullptr : &last_, afterSynth ? &lastReal_ : nullptr}) {
     if (!f) continue;
     const bool extra = f == &lastReal_;  // only points the synthesized frame did not have
     for (int i = 0; i < f->size(); ++i) {

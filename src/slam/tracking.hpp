@@ -26,6 +26,13 @@ class LocalMapping;
 enum class TrackingState { NotInitialized, Ok, Lost };
 const char* toString(TrackingState s);
 
+// The points the motion model projects into a real frame tracked right after synthesized ones.
+// Union: the synthesized frame's, plus the last real frame's that it lacks (with descriptors from a
+// real image). LastReal: the last real frame's only; the synthesized frames give just the predicted
+// pose. Measured (README "Synthesized keyframes"): monocular turns lose their scale when a real frame
+// is matched through the synthesized frame's points.
+enum class AfterSynthesized { Union, LastReal };
+
 struct TrackingOptions {
   bool rgbd = true;
   std::uint64_t seed = 0;
@@ -39,6 +46,7 @@ struct TrackingOptions {
   // A synthesized keyframe still joins the covisibility graph and bundle adjustment, and local
   // mapping triangulates points between it and real keyframes, checked in both.
   bool syntheticKeyFramePoints = false;
+  AfterSynthesized afterSynthesized = AfterSynthesized::Union;  // System: LastReal for monocular
   // Descriptor ratio of the reference-keyframe fallback (ORB-SLAM2's TrackReferenceKeyFrame: 0.7)
   // and the looser one it retries with when fewer than 15 matches pass (equal: no retry)
   float referenceRatio = 0.7f;

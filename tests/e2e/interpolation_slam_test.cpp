@@ -74,6 +74,24 @@ std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, c
   return {computeAte(gt, ca, AlignMode::Se3).stats.rmse, computeAte(gt, cb, AlignMode::Se3).stats.rmse};
 }
 
+// How much the estimated monocular scale changed between two frame ranges: (ground-truth path /
+// estimated path) over frames [a1, b1) divided by the same over [a0, b0); 1 for no scale drift.
+double scaleChange(const Trajectory& gt, const Trajectory& est, int a0, int b0, int a1, int b1) {
+  std::map<long long, Eigen::Vector3d> pos;
+  for (const auto& p : est) pos[std::llround(p.timestamp * 1e6)] = p.T_wc.t;
+  auto ratio = [&](int a, int b) {
+    double g = 0, e = 0;
+    for (int i = a + 1; i < b; ++i) {
+      auto p = pos.find(std::llround(gt[i - 1].timestamp * 1e6)), q = pos.find(std::llround(gt[i].timestamp * 1e6));
+      if (p == pos.end() || q == pos.end()) continue;
+      g += (gt[i].T_wc.t - gt[i - 1].T_wc.t).norm();
+      e += (q->second - p->second).norm();
+    }
+    return e > 0 ? g / e : 0.0;
+  };
+  return ratio(a1, b1) / ratio(a0, b0);
+}
+
 // `frames` frames of the blurred, noisy spin script from script frame `start`, 640x480.
 Scenario spinPart(double start, int frames, double rate, std::uint64_t seed) {
   ScenarioOptions o;
@@ -292,4 +310,27 @@ TEST(InterpolationSlam, MonocularStreetTurnAdaptiveTracksThrough) {
   std::printf("street-turns corner, monocular: %zu/90 tracked, %zu synthesized, ATE %.3f m over %.1f m\n",
               adaptive.tracked, adaptive.synthesized, ate.stats.rmse, path);
   EXPECT_LT(ate.stats.rmse, 0.01 * path);
+}
+
+TEST(InterpolationSlam, MonocularBlurredCornerKeepsItsScale) {
+  // the first corner of street-turns (0.15 rad/frame, frames 50-65) with a 50 ms exposure (nine
+  // blur samples): 4 synthesized frames per real frame carry tracking through it, but a real frame
+  // matched through the synthesized frame's points loses translation there and the monocular scale
+  // collapses (measured: x5 with those points and the real frame's, x100 with the synthesized
+  // frame's alone); matched against the last real frame's points it keeps it (x1.8)
+  ScenarioOptions o;
+  o.frames = 76;
+  o.noiseSigma = 1.0;
+  o.blurSamples = 9;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::StreetTurns, o);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive, false, /*rgbd=*/false);
+  EXPECT_GE(adaptive.tracked, 75u) << "adaptive tracked " << adaptive.tracked << " of 76";
+  EXPECT_EQ(adaptive.lost, 0u);
+  EXPECT_GT(adaptive.synthesized, 30u) << "the corner should fire the interpolation";
+  const double change = scaleChange(sc.groundTruth(), adaptive.estimate, 30, 50, 66, 76);
+  std::printf("blurred street corner, monocular adaptive: %zu/76 tracked, %zu synthesized, scale x%.2f after the corner\n",
+              adaptive.tracked, adaptive.synthesized, change);
+  EXPECT_LT(change, 3.0) << "the monocular scale collapsed through the corner";
+  EXPECT_GT(change, 1.0 / 3.0);
 }
