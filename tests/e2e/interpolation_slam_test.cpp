@@ -57,8 +57,9 @@ PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken 
   return out;
 }
 
-// ATE (SE3) of each estimate over the frames both tracked.
-std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, const Trajectory& b) {
+// ATE (SE3, or `align`) of each estimate over the frames both tracked.
+std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, const Trajectory& b,
+                                    AlignMode align = AlignMode::Se3) {
   auto key = [](double t) { return std::llround(t * 1e6); };
   std::set<long long> inB;
   for (const auto& p : b) inB.insert(key(p.timestamp));
@@ -71,7 +72,7 @@ std::pair<double, double> commonAte(const Trajectory& gt, const Trajectory& a, c
     }
   for (const auto& p : b)
     if (both.count(key(p.timestamp))) cb.push_back(p);
-  return {computeAte(gt, ca, AlignMode::Se3).stats.rmse, computeAte(gt, cb, AlignMode::Se3).stats.rmse};
+  return {computeAte(gt, ca, align).stats.rmse, computeAte(gt, cb, align).stats.rmse};
 }
 
 // How much the estimated monocular scale changed between two frame ranges: (ground-truth path /
@@ -333,4 +334,24 @@ TEST(InterpolationSlam, MonocularBlurredCornerKeepsItsScale) {
               adaptive.tracked, adaptive.synthesized, change);
   EXPECT_LT(change, 3.0) << "the monocular scale collapsed through the corner";
   EXPECT_GT(change, 1.0 / 3.0);
+}
+
+TEST(InterpolationSlam, MonocularStreetTurnsAdaptiveBeatsOff) {
+  // the whole lap (400 frames, four 90-degree corners at 0.15 rad/frame, 1241x376, monocular, Sim3):
+  // adaptive tracks every corner and its ATE beats off's. Over twelve seeds rendered this way
+  // adaptive was better on ten (README); seed 3 measured 0.140 vs 0.371 m
+  ScenarioOptions o;
+  o.frames = 400;
+  o.noiseSigma = 1.0;
+  o.seed = 3;
+  Scenario sc(ScenarioKind::StreetTurns, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off, false, /*rgbd=*/false);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive, false, /*rgbd=*/false);
+  EXPECT_GE(adaptive.tracked, 396u) << "adaptive tracked " << adaptive.tracked << " of 400";
+  EXPECT_EQ(adaptive.lost, 0u);
+  const auto [ateOff, ateAdaptive] = commonAte(sc.groundTruth(), off.estimate, adaptive.estimate, AlignMode::Sim3);
+  std::printf("street-turns lap, monocular: off %zu tracked, ATE %.3f m; adaptive %zu tracked, %zu synthesized, ATE %.3f m "
+              "(frames both tracked, Sim3)\n",
+              off.tracked, ateOff, adaptive.tracked, adaptive.synthesized, ateAdaptive);
+  EXPECT_LE(ateAdaptive, 0.8 * ateOff) << "adaptive " << ateAdaptive << " m vs off " << ateOff << " m";
 }
