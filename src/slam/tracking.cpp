@@ -1,6 +1,5 @@
 #include "slam/tracking.hpp"
 
-
 #include <algorithm>
 #include <chrono>
 #include <mutex>
