@@ -102,7 +102,7 @@ int runDemo(const DemoOptions& o) {
   if (o.realtime && !o.threaded) throw Error("--realtime: needs --threaded (local mapping on its own thread)");
   const ScenarioKind kind = parseScenarioKind(o.scenario);
   if (kind == ScenarioKind::SlowPan)
-    throw Error("--scenario: the demo runs pioneer, spin (RGB-D) or street-turns (monocular)");
+    throw Error("--scenario: the demo runs pioneer, spin, rpy (RGB-D) or street-turns (monocular)");
   const bool street = kind == ScenarioKind::StreetTurns;
   if (o.seeds.empty()) throw Error("--seeds: give at least one seed");
   if (std::set<std::uint64_t>(o.seeds.begin(), o.seeds.end()).size() != o.seeds.size())
@@ -301,7 +301,7 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   auto* app = root.add_subcommand("demo", "Render the embedded synthetic rotating sequence, run SLAM on it, evaluate");
   auto o = std::make_shared<DemoOptions>();
   app->add_option("--out", o->out, "Output folder (default build/demo)");
-  app->add_option("--scenario", o->scenario, "pioneer (default), spin (RGB-D) or street-turns (monocular)");
+  app->add_option("--scenario", o->scenario, "pioneer (default), spin, rpy (RGB-D) or street-turns (monocular)");
   app->add_option("--frames", o->frames, "Frames to render (default: the scenario's)");
   app->add_option("--seeds,--seed", o->seeds, "Scene and noise seeds, comma separated (default 1)")->delimiter(',');
   app->add_option("--policies", o->policies, "Interpolation policies to compare (default off,adaptive)")
@@ -309,8 +309,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--interpolator", o->interpolator, "blend|flow|sepconv (default flow)");
   app->add_option("--rate", o->rate, "Peak yaw rate of the turns, rad/frame (default: the scenario's, 0.10)");
   app->add_option("--start", o->start, "Begin this many frames into the scenario's script (default 0)");
-  app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer, 5 for spin; 1: sharp)");
-  app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer, 2 for spin)");
+  app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer and rpy, 5 for spin; 1: sharp)");
+  app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer and rpy, 2 for spin)");
   app->add_flag("--threaded", o->threaded,
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_option("--allow-keyframes", o->allowKeyframes,

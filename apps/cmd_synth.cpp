@@ -88,9 +88,10 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
       "Scenarios: slow-pan (RGB-D room, gentle pan, 300 frames), spin (handheld in the room, bursts of fast\n"
       "yaw with sudden and ramped onsets, 300 frames), pioneer (robot camera 0.4 m high, drives and turns on\n"
       "the spot, one lap), street-turns (monocular driving, 90-degree turns around a block loop that returns\n"
-      "to the start, one lap, 10 Hz). A smaller --frames truncates the path (it is not compressed); a larger\n"
+      "to the start, one lap, 10 Hz), rpy (handheld in the room turned fast about roll, pitch and yaw with\n"
+      "little translation, like TUM fr1_rpy, 360 frames). A smaller --frames truncates the path (it is not compressed); a larger\n"
       "one continues it (the scripts repeat).");
-  app->add_option("scenario", args->scenario, "slow-pan | spin | pioneer | street-turns")->required();
+  app->add_option("scenario", args->scenario, "slow-pan | spin | pioneer | street-turns | rpy")->required();
   app->add_option("--out", args->out, "output folder (new, empty, or a previous synth output, which is replaced)")
       ->required();
   app->add_option("--frames", args->frames, "number of frames (default: the scenario's; >= 2)");
@@ -98,7 +99,7 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--size", args->size, "image size WxH (default 640x480 room, 1241x376 street)");
   app->add_option("--rate", args->rate,
                   "peak angular rate of the fast parts, rad/frame (default: spin/pioneer 0.10, street-turns 0.15, "
-                  "slow-pan 0.008)");
+                  "slow-pan 0.008, rpy 0.105)");
   app->add_option("--noise", args->noise, "Gaussian image noise sigma in grey levels (default 0)");
   app->add_option("--blur", args->blur, "motion blur: sub-renders averaged over the exposure (default 1: none)");
   app->add_option("--exposure", args->exposure, "exposure for --blur, in frame intervals, 0..1 (default 0.5)");

@@ -1,5 +1,6 @@
 #include "synth/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -94,6 +95,54 @@ PlanarMotion streetScript(double r) {
   return PlanarMotion(std::move(segs), Eigen::Vector2d::Zero(), 0.0, true);
 }
 
+// rpy: roll, pitch, yaw offsets (radians, before the amplitude scale) at the script position s.
+// Every period divides 360 frames, so the script repeats exactly after 360 frames. The fast
+// oscillations of each axis are modulated by a smooth burst envelope (roll peaks at frame 60,
+// pitch at 180, yaw at 300) so that fast and moderate stretches alternate as in fr1_rpy.
+Eigen::Vector3d rpyAngles(double s) {
+  auto burst = [s](double centre) {
+    const double c = 0.5 * (1 + std::cos(2 * kPi * (s - centre) / 360));
+    return 0.1 + 0.9 * c * c * c;
+  };
+  const double yaw = wave(s, 0.18, 180, 0.3) + burst(300) * (wave(s, 0.36, 30, 0.5) + wave(s, 0.13, 24, 2.0));
+  const double pitch = wave(s, 0.10, 120, 1.0) + burst(180) * (wave(s, 0.27, 36, 0.5) + wave(s, 0.095, 20, 2.0));
+  const double roll = wave(s, 0.08, 90, 2.0) + burst(60) * (wave(s, 0.27, 30, 0.5) + wave(s, 0.095, 20, 2.0));
+  return {roll, pitch, yaw};
+}
+
+constexpr double kRpyScript = 360;
+
+SE3 rpyPose(double s, double scale) {
+  const Eigen::Vector3d a = scale * rpyAngles(s);
+  // heading 0 faces the +z wall; slightly looking down
+  const Eigen::Matrix3d R = orientation(a.z(), -0.10 + a.y(), a.x());
+  Eigen::Vector3d c(wave(s, 0.025, 90, 0.3) + wave(s, 0.009, 40, 1.1), -1.45 + wave(s, 0.015, 72, 0.8),
+                    wave(s, 0.022, 120, 1.0) + wave(s, 0.009, 45, 2.0));
+  return {R, c};
+}
+
+// The amplitude scale whose peak rotation between consecutive integer script positions (over one
+// full period) is `rate`: proportional, refined for the slight non-linearity.
+double rpyScaleFor(double rate) {
+  auto peak = [](double scale) {
+    double mx = 0;
+    Eigen::Matrix3d prev = rpyPose(0, scale).R;
+    for (int i = 1; i <= static_cast<int>(kRpyScript); ++i) {
+      Eigen::Matrix3d cur = rpyPose(i, scale).R;
+      mx = std::max(mx, rotationAngle(prev.transpose() * cur));
+      prev = cur;
+    }
+    return mx;
+  };
+  double scale = 1.0;
+  for (int it = 0; it < 4; ++it) {
+    const double p = peak(scale);
+    if (!(p > 1e-12)) break;
+    scale *= rate / p;
+  }
+  return scale;
+}
+
 StreetLayout streetLayoutFor(const PlanarMotion& m) {
   // the straights lie on x = X0 (first/last), z = Z1 (second), x = X1 (third), z = Z0 (fourth)
   const auto& segs = m.segments();
@@ -122,7 +171,7 @@ void requireOption(bool ok, const std::string& option, const std::string& proble
 }  // namespace
 
 const std::vector<std::string>& scenarioNames() {
-  static const std::vector<std::string> names = {"slow-pan", "spin", "pioneer", "street-turns"};
+  static const std::vector<std::string> names = {"slow-pan", "spin", "pioneer", "street-turns", "rpy"};
   return names;
 }
 
@@ -131,7 +180,8 @@ ScenarioKind parseScenarioKind(const std::string& name) {
   if (name == "spin") return ScenarioKind::Spin;
   if (name == "pioneer") return ScenarioKind::Pioneer;
   if (name == "street-turns") return ScenarioKind::StreetTurns;
-  throw Error("unknown scenario '" + name + "' (expected slow-pan, spin, pioneer or street-turns)");
+  if (name == "rpy") return ScenarioKind::Rpy;
+  throw Error("unknown scenario '" + name + "' (expected slow-pan, spin, pioneer, street-turns or rpy)");
 }
 
 std::string scenarioName(ScenarioKind kind) { return scenarioNames()[static_cast<int>(kind)]; }
@@ -159,7 +209,8 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
     o.width = street ? 1241 : 640;
     o.height = street ? 376 : 480;
   }
-  if (o.rate == 0) o.rate = kind == ScenarioKind::SlowPan ? 0.008 : street ? 0.15 : 0.10;
+  if (o.rate == 0)
+    o.rate = kind == ScenarioKind::SlowPan ? 0.008 : street ? 0.15 : kind == ScenarioKind::Rpy ? 0.105 : 0.10;
   fps_ = street ? 10.0 : 30.0;
   camera_.width = o.width;
   camera_.height = o.height;
@@ -181,13 +232,17 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
       motion_ = streetScript(o.rate);
       scriptFrames_ = motion_.duration();
       break;
+    case ScenarioKind::Rpy:
+      rpyScale_ = rpyScaleFor(o.rate);
+      scriptFrames_ = kRpyScript;
+      break;
   }
-  // spin and slow-pan: 300 frames; pioneer and street: a full lap (ending on the start pose)
+  // spin and slow-pan: 300 frames, rpy 360; pioneer and street: a full lap (ending on the start pose)
   requireOption(o.start < scriptFrames_ - 1, "--start",
                 "past the end of the script (" + std::to_string(static_cast<int>(scriptFrames_)) + " frames)");
   if (o.frames == 0) {
     o.frames = static_cast<int>(std::ceil(scriptFrames_ - o.start - 1e-9)) +
-               (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan ? 0 : 1);
+               (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan || kind == ScenarioKind::Rpy ? 0 : 1);
   }
   scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
                                                 : buildRoomScene(o.seed));
@@ -220,6 +275,7 @@ SE3 Scenario::scriptPose(double s) const {
       Eigen::Vector2d p = motion_.position(s);
       return {rotY(motion_.heading(s)), Eigen::Vector3d(p.x(), 0.0, p.y())};
     }
+    case ScenarioKind::Rpy: return rpyPose(s, rpyScale_);
   }
   return {};
 }

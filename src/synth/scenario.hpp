@@ -15,6 +15,13 @@
 //                 10 Hz, four sharp right turns of 90 degrees with peak yaw rate `rate` (default
 //                 0.15) around a rectangular block loop that returns exactly to the start (loop
 //                 closing). 1241x376, f = 0.57 W; default frames: one full lap (~407).
+//   rpy           handheld RGB-D in the room turned fast about all three axes with little
+//                 translation (like TUM fr1_rpy): roll, pitch and yaw are sums of sines (periods
+//                 20-180 frames, the fast ones in bursts that move from roll to pitch to yaw) around
+//                 a heading facing the furniture of the +z wall; amplitudes about 24 degrees (roll,
+//                 pitch) and 35 degrees (yaw), scaled so that the PEAK rotation between frames is
+//                 `rate` (default 0.105, median then ~0.034 rad/frame); the centre wanders +-3 cm
+//                 (~2 mm/frame, 0.06 m/s). 30 Hz, 640x480, 360 frames (the script repeats exactly).
 //
 // World frame (all scenes): y down, x/z horizontal; the street path starts at the origin with the
 // identity pose (like KITTI poses). The path does not depend on the seed (the seed picks the
@@ -34,9 +41,9 @@
 
 namespace interpslam {
 
-enum class ScenarioKind { SlowPan, Spin, Pioneer, StreetTurns };
+enum class ScenarioKind { SlowPan, Spin, Pioneer, StreetTurns, Rpy };
 
-// "slow-pan", "spin", "pioneer", "street-turns".
+// "slow-pan", "spin", "pioneer", "street-turns", "rpy" (in enum order).
 const std::vector<std::string>& scenarioNames();
 ScenarioKind parseScenarioKind(const std::string& name);  // throws Error naming the choices
 std::string scenarioName(ScenarioKind kind);
@@ -91,6 +98,7 @@ class Scenario {
   double fps_ = 30.0;
   double scriptFrames_ = 300.0;
   PlanarMotion motion_;
+  double rpyScale_ = 1.0;  // rpy: factor on the rotation amplitudes that makes the peak `rate`
   std::shared_ptr<const Scene> scene_;
 };
 

@@ -193,7 +193,7 @@ TEST(SynthRender, PhotometricConsistencyBetweenNearbyFrames) {
 
 TEST(SynthRender, TexturesAreRichForOrb) {
   auto orb = cv::ORB::create(2000);
-  for (ScenarioKind kind : {ScenarioKind::Spin, ScenarioKind::Pioneer, ScenarioKind::StreetTurns}) {
+  for (ScenarioKind kind : {ScenarioKind::Spin, ScenarioKind::Pioneer, ScenarioKind::StreetTurns, ScenarioKind::Rpy}) {
     const Scenario& sc = cached(kind, 640, 480);
     for (int frame : {0, 60}) {
       std::vector<cv::KeyPoint> kps;
@@ -290,7 +290,7 @@ TEST(SynthScenario, PioneerHeightConstantAndYawOnly) {
 
 // The camera keeps away from the surfaces it faces (depth valid), and stays inside the room.
 TEST(SynthScenario, RoomCamerasKeepDistance) {
-  for (ScenarioKind kind : {ScenarioKind::SlowPan, ScenarioKind::Spin, ScenarioKind::Pioneer}) {
+  for (ScenarioKind kind : {ScenarioKind::SlowPan, ScenarioKind::Spin, ScenarioKind::Pioneer, ScenarioKind::Rpy}) {
     const Scenario& sc = cached(kind, 160, 120);
     double minDepth = 1e9;
     for (int i = 0; i < sc.frames(); i += 3) {
@@ -343,6 +343,125 @@ TEST(SynthScenario, StreetTurnsNinetyDegreesAndClosesTheLoop) {
   Scenario shortRun(ScenarioKind::StreetTurns, o);
   EXPECT_EQ(shortRun.frames(), 50);
   expectSamePose(shortRun.poseAt(49), sc.poseAt(49), 1e-12);
+}
+
+// rpy (like TUM fr1_rpy): fast rotation about all three axes, median ~2 and peak ~6 degrees/frame,
+// a few millimetres of translation per frame.
+TEST(SynthScenario, RpyRotatesFastAboutAllThreeAxes) {
+  const Scenario& sc = cached(ScenarioKind::Rpy, 160, 120);
+  EXPECT_EQ(sc.frames(), 360);
+  EXPECT_DOUBLE_EQ(sc.fps(), 30.0);
+  EXPECT_DOUBLE_EQ(sc.rate(), 0.105);
+  EXPECT_EQ(cached(ScenarioKind::Rpy, 640, 480).camera().width, 640);  // default size 640x480
+  auto rot = rotationPerFrame(sc);
+  ASSERT_EQ(rot.size(), 359u);
+  std::vector<double> sorted = rot;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2], mx = sorted.back();
+  EXPECT_GE(median, 0.030);
+  EXPECT_LE(median, 0.042);
+  EXPECT_GE(mx, 0.09);
+  EXPECT_LE(mx, 0.12);
+  EXPECT_NEAR(mx, 0.105, 1e-3);  // the peak is the rate
+  // all three axes contribute: the spread of each Euler angle (R = Ry(yaw) Rx(pitch) Rz(roll)) and
+  // each camera-axis component of the relative rotations
+  std::vector<double> yaw, pitch, roll;
+  Eigen::Vector3d axisSum = Eigen::Vector3d::Zero();
+  double total = 0;
+  for (int i = 0; i < sc.frames(); ++i) {
+    const Eigen::Matrix3d R = sc.poseAt(i).R;
+    yaw.push_back(std::atan2(R(0, 2), R(2, 2)));
+    pitch.push_back(-std::asin(R(1, 2)));
+    roll.push_back(std::atan2(R(1, 0), R(1, 1)));
+    if (i > 0) {
+      const Eigen::Vector3d w = logSO3(sc.poseAt(i - 1).R.transpose() * R);
+      axisSum += w.cwiseAbs();
+      total += w.norm();
+    }
+  }
+  auto stddev = [](const std::vector<double>& v) {
+    double m = 0, q = 0;
+    for (double x : v) m += x;
+    m /= v.size();
+    for (double x : v) q += (x - m) * (x - m);
+    return std::sqrt(q / v.size());
+  };
+  EXPECT_GT(stddev(yaw), 0.1);
+  EXPECT_GT(stddev(pitch), 0.1);
+  EXPECT_GT(stddev(roll), 0.1);
+  for (int k = 0; k < 3; ++k) EXPECT_GT(axisSum[k], 0.25 * total) << "camera axis " << k;
+  // yaw about a heading facing the +z wall, within roughly +-40 degrees; pitch and roll within 30
+  for (int i = 0; i < sc.frames(); ++i) {
+    EXPECT_LT(std::abs(yaw[i]), 0.75) << i;
+    EXPECT_LT(std::abs(pitch[i] + 0.1), 0.55) << i;
+    EXPECT_LT(std::abs(roll[i]), 0.55) << i;
+  }
+  // little translation: ~2 mm/frame (fr1_rpy: 0.06 m/s), the centre stays within a few cm
+  const double path = pathLength(sc);
+  EXPECT_GT(path / (sc.frames() - 1), 0.001);
+  EXPECT_LT(path / (sc.frames() - 1), 0.0035);
+  EXPECT_LT(path, 1.5);
+  for (int i = 0; i < sc.frames(); ++i)
+    EXPECT_LT((sc.poseAt(i).t - Eigen::Vector3d(0, -1.45, 0)).norm(), 0.1) << i;
+  // the script repeats exactly after 360 frames
+  for (double s : {0.0, 17.5, 200.0}) expectSamePose(sc.poseAt(s + 360), sc.poseAt(s), 1e-9);
+}
+
+TEST(SynthScenario, RpyRateScalesThePeakAndThePathIgnoresTheSeed) {
+  ScenarioOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.rate = 0.05;
+  Scenario slow(ScenarioKind::Rpy, o);
+  auto rot = rotationPerFrame(slow);
+  const double mx = *std::max_element(rot.begin(), rot.end());
+  EXPECT_NEAR(mx, 0.05, 0.005);
+  std::sort(rot.begin(), rot.end());
+  EXPECT_NEAR(rot[rot.size() / 2], 0.05 / 0.105 * 0.036, 0.006);  // the median scales too
+  // translation does not depend on the rate, the path not on the seed; the same seed renders the same
+  const Scenario& def = cached(ScenarioKind::Rpy, 160, 120);
+  EXPECT_NEAR(pathLength(slow), pathLength(def), 1e-12);
+  o.rate = 0.0;
+  o.seed = 7;
+  o.frames = 20;
+  Scenario other(ScenarioKind::Rpy, o), same(ScenarioKind::Rpy, o);
+  for (int i : {0, 9, 19}) expectSamePose(other.poseAt(i), def.poseAt(i), 1e-12);
+  EXPECT_EQ(maxAbsDiff(other.renderFrame(5).colour, same.renderFrame(5).colour), 0.0);
+  EXPECT_EQ(maxAbsDiff(other.renderFrame(5).depth, same.renderFrame(5).depth), 0.0);
+  // blur and noise apply as elsewhere
+  o.blurSamples = 5;
+  o.noiseSigma = 3.0;
+  o.width = 160;
+  o.height = 120;
+  Scenario sharp(ScenarioKind::Rpy, [&] { ScenarioOptions p = o; p.blurSamples = 1; p.noiseSigma = 0; return p; }());
+  Scenario effects(ScenarioKind::Rpy, o);
+  const int frame = 15;
+  RenderedImage a = sharp.renderFrame(frame), b = effects.renderFrame(frame);
+  cv::Mat diff;
+  cv::absdiff(a.grey, b.grey, diff);
+  EXPECT_GT(cv::mean(diff)[0], 2.0);
+  EXPECT_EQ(maxAbsDiff(a.depth, b.depth), 0.0);
+  EXPECT_EQ(maxAbsDiff(effects.renderFrame(frame).grey, b.grey), 0.0);
+}
+
+TEST(SynthScenario, ScenarioNamesRoundTrip) {
+  const auto& names = scenarioNames();
+  ASSERT_EQ(names.size(), 5u);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(static_cast<std::size_t>(parseScenarioKind(names[i])), i) << names[i];
+    EXPECT_EQ(scenarioName(parseScenarioKind(names[i])), names[i]);
+  }
+  EXPECT_EQ(parseScenarioKind("rpy"), ScenarioKind::Rpy);
+  EXPECT_EQ(scenarioName(ScenarioKind::Rpy), "rpy");
+  EXPECT_EQ(names.back(), "rpy");  // appended: the earlier indices are unchanged
+  EXPECT_EQ(scenarioName(ScenarioKind::StreetTurns), "street-turns");
+  EXPECT_EQ(defaultLayout(ScenarioKind::Rpy), SequenceLayout::Tum);
+  try {
+    parseScenarioKind("roll");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rpy"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SynthScenario, PlanarMotionHeadingIsExactIntegral) {
@@ -523,4 +642,27 @@ TEST(SynthCli, BadValuesAreOneLineErrors) {
   EXPECT_EQ(ok.exitCode, 0) << ok.output;
   EXPECT_NE(ok.output.find("frames/s"), std::string::npos) << ok.output;
   EXPECT_TRUE(fs::exists(dir / "o" / "groundtruth.txt"));
+}
+
+TEST(SynthCli, RpyWritesTumLayout) {
+  test::TempDir dir("synth_cli_rpy");
+  const fs::path out = dir / "rpy";
+  auto r = test::runCli("synth rpy --frames 10 --size 160x120 --quiet --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("synth rpy: 10 frames 160x120"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tum layout"), std::string::npos) << r.output;
+  EXPECT_EQ(countLines(out / "groundtruth.txt", true), 10u);
+  EXPECT_EQ(countLines(out / "rgb.txt", true), 10u);
+  EXPECT_EQ(countLines(out / "associations.txt", true), 10u);
+  EXPECT_TRUE(fs::exists(out / "depth" / "1000.300000.png"));
+  EXPECT_TRUE(fs::exists(out / "rgb" / "1000.300000.png"));
+  EXPECT_NE(test::readText(out / "settings.yaml").find("DepthMapFactor: 5000.0"), std::string::npos);
+  Trajectory gt = readTumTrajectory(out / "groundtruth.txt");
+  ASSERT_EQ(gt.size(), 10u);
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.frames = 10;
+  Scenario sc(ScenarioKind::Rpy, o);
+  for (int i = 0; i < 10; ++i) expectSamePose(gt[i].T_wc, sc.poseAt(i), 1e-6);
 }
