@@ -12,6 +12,7 @@
 #include "eval/kitti_metric.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe.hpp"
+#include "eval/scale_drift.hpp"
 #include "io/trajectory.hpp"
 #include "util/error.hpp"
 
@@ -31,7 +32,25 @@ struct EvalOptions {
   std::string deltaUnit = "frames";
   bool kitti = false;
   std::string plot, report;
+  std::string scaleWindows;  // seconds; parsed in runEval so that a bad value is one Error line
+  bool scaleWindowsGiven = false;
 };
+
+// A positive finite number of seconds, the whole string.
+double scaleWindowsOption(const std::string& value) {
+  const auto bad = [&] {
+    return Error("--scale-windows: must be a positive number of seconds, got '" + value + "'");
+  };
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    throw bad();
+  }
+  if (used != value.size() || !(v > 0.0) || !std::isfinite(v)) throw bad();
+  return v;
+}
 
 std::optional<TrajectoryFormat> formatOption(const std::string& option, const std::string& value) {
   if (value.empty()) return std::nullopt;
@@ -71,6 +90,8 @@ int runEval(const EvalOptions& o) {
   auto estFormat = formatOption("--est-format", o.estFormat);
   if (!gtFormat) gtFormat = common;
   if (!estFormat) estFormat = common;
+  std::optional<double> scaleWindows;
+  if (o.scaleWindowsGiven) scaleWindows = scaleWindowsOption(o.scaleWindows);
 
   Trajectory gt = readTrajectory(o.gt, gtFormat, pathOption(o.gtTimes, o.times));
   Trajectory est = readTrajectory(o.est, estFormat, pathOption(o.estTimes, o.times));
@@ -97,12 +118,15 @@ int runEval(const EvalOptions& o) {
   // scale corrected for sim3.
   if (o.rpe) report.rpe = computeRpe(gt, report.ate.alignedEstimate, matches, RpeOptions{o.delta, unit});
   if (o.kitti) report.kitti = computeKittiMetric(gt, report.ate.alignedEstimate, matches);
+  // Each window gets its own Sim3 on the raw estimate, whatever --align: the scales do not depend on it.
+  if (scaleWindows) report.scaleDrift = computeScaleDrift(gt, est, matches, *scaleWindows);
 
-  if (!o.plot.empty()) writeSvgPlot(o.plot, gt, report.ate, std::filesystem::path(o.est).filename().string());
+  if (!o.plot.empty())
+    writeSvgPlot(o.plot, gt, report.ate, std::filesystem::path(o.est).filename().string(), report.scaleDrift);
   if (!o.report.empty()) writeReportJson(o.report, report);
 
   if (o.json)
-    std::cout << ateSummaryJson(report.ate) << "\n";
+    std::cout << ateSummaryJson(report.ate, report.scaleDrift) << "\n";
   else
     std::cout << formatTable(report);
   std::cout.flush();
@@ -127,14 +151,22 @@ void addEvalCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--gt-times", o->gtTimes, "Timestamps for a KITTI-format ground truth (overrides --times)");
   app->add_option("--est-times", o->estTimes, "Timestamps for a KITTI-format estimate (overrides --times)");
   app->add_flag("--json", o->json,
-                "Print only one JSON object {rmse, mean, median, std, min, max, pairs, scale} of the ATE");
+                "Print only one JSON object {rmse, mean, median, std, min, max, pairs, scale} of the ATE "
+                "(and scale_drift with --scale-windows)");
   app->add_flag("--rpe", o->rpe, "Also compute the relative pose error");
   app->add_option("--delta", o->delta, "RPE delta (frames or seconds, see --delta-unit)")->capture_default_str();
   app->add_option("--delta-unit", o->deltaUnit, "RPE delta unit: frames or seconds")->capture_default_str();
   app->add_flag("--kitti", o->kitti, "Also compute the KITTI odometry metric (100..800 m segments)");
   app->add_option("--plot", o->plot, "Write an SVG plot (trajectories and error over time)");
   app->add_option("--report", o->report, "Write a full JSON report (ATE, RPE, KITTI when asked)");
-  cmds.push_back({app, [o] { return runEval(*o); }});
+  auto* scaleOpt =
+      app->add_option("--scale-windows", o->scaleWindows,
+                      "Scale drift: a Sim3 per window of SECONDS, drift = largest / smallest scale");
+  scaleOpt->type_name("SECONDS");
+  cmds.push_back({app, [o, scaleOpt] {
+                    o->scaleWindowsGiven = scaleOpt->count() > 0;
+                    return runEval(*o);
+                  }});
 }
 
 }  // namespace interpslam::cli

@@ -41,6 +41,59 @@ void statsRow(std::ostringstream& o, const std::string& name, const ErrorStats& 
   o << buf;
 }
 
+json optionalJson(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json scaleDriftJson(const ScaleDriftResult& d) {
+  json windows = json::array(), skipped = json::array();
+  for (const auto& w : d.windows) {
+    if (w.usable)
+      windows.push_back({{"index", w.index},
+                         {"start", w.start},
+                         {"end", w.end},
+                         {"pairs", w.pairs},
+                         {"scale", w.scale},
+                         {"rmse", w.rmse}});
+    else
+      skipped.push_back(
+          {{"index", w.index}, {"start", w.start}, {"end", w.end}, {"pairs", w.pairs}, {"reason", w.reason}});
+  }
+  return {{"window_s", d.windowSeconds},
+          {"windows", windows},
+          {"drift", optionalJson(d.drift)},
+          {"min_scale", optionalJson(d.minScale)},
+          {"max_scale", optionalJson(d.maxScale)},
+          {"median_scale", optionalJson(d.medianScale)},
+          {"skipped", skipped},
+          {"empty_windows", d.emptyWindows}};
+}
+
+void scaleDriftRows(std::ostringstream& o, const ScaleDriftResult& d) {
+  char buf[320];
+  o << "\nScale per " << fmt("%g", d.windowSeconds)
+    << "-s window (own Sim3 each, estimate -> ground truth):\n";
+  std::snprintf(buf, sizeof buf, "  %6s %16s %16s %7s %12s %12s\n", "window", "t start", "t end", "pairs",
+                "scale", "ATE rmse");
+  o << buf;
+  for (const auto& w : d.windows) {
+    if (w.usable)
+      std::snprintf(buf, sizeof buf, "  %6zu %16.3f %16.3f %7zu %12.6f %12.6f\n", w.index, w.start, w.end,
+                    w.pairs, w.scale, w.rmse);
+    else
+      std::snprintf(buf, sizeof buf, "  %6zu %16.3f %16.3f %7zu   skipped: %s\n", w.index, w.start, w.end,
+                    w.pairs, w.reason.c_str());
+    o << buf;
+  }
+  if (d.emptyWindows > 0) o << "  (" << d.emptyWindows << " windows without any pair)\n";
+  if (d.drift) {
+    std::snprintf(buf, sizeof buf,
+                  "  scale drift (largest / smallest): %.6f over %zu windows (min %.6f, max %.6f)\n",
+                  *d.drift, d.usableWindows, *d.minScale, *d.maxScale);
+    o << buf;
+  } else {
+    o << "  scale drift: needs at least 2 windows with motion (" << d.usableWindows << " usable)\n";
+  }
+}
+
 std::string xmlEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -58,6 +111,12 @@ std::string xmlEscape(const std::string& s) {
 }  // namespace
 
 std::string ateSummaryJson(const AteResult& ate) { return ateJson(ate).dump(); }
+
+std::string ateSummaryJson(const AteResult& ate, const std::optional<ScaleDriftResult>& scaleDrift) {
+  json j = ateJson(ate);
+  if (scaleDrift) j["scale_drift"] = scaleDriftJson(*scaleDrift);
+  return j.dump();
+}
 
 std::string formatTable(const EvalReport& r) {
   std::ostringstream o;
@@ -96,6 +155,7 @@ std::string formatTable(const EvalReport& r) {
       o << buf;
     }
   }
+  if (r.scaleDrift) scaleDriftRows(o, *r.scaleDrift);
   return o.str();
 }
 
@@ -140,6 +200,7 @@ std::string reportJson(const EvalReport& r) {
                   {"per_length", per}};
     if (!r.kitti->message.empty()) j["kitti"]["message"] = r.kitti->message;
   }
+  if (r.scaleDrift) j["scale_drift"] = scaleDriftJson(*r.scaleDrift);
   return j.dump(2) + "\n";
 }
 
@@ -147,7 +208,8 @@ void writeReportJson(const std::filesystem::path& path, const EvalReport& report
   writeFileAtomic(path, reportJson(report));
 }
 
-std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::string& title) {
+std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::string& title,
+                    const std::optional<ScaleDriftResult>& scaleDrift) {
   // Choose the two axes with the largest ground-truth extent, kept in x, y, z order.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
@@ -177,7 +239,8 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
   span *= 1.05;
 
   const double W = 640, mapTop = 40, mapSize = 520, errTop = mapTop + mapSize + 50, errH = 200, left = 60;
-  const double H = errTop + errH + 50;
+  const double scaleTop = errTop + errH + 50, scaleH = 200;
+  const double H = (scaleDrift ? scaleTop + scaleH : errTop + errH) + 50;
   auto mx = [&](double x) { return left + (x - cx) / span * mapSize + mapSize / 2; };
   auto my = [&](double y) { return mapTop + mapSize / 2 - (y - cy) / span * mapSize; };
 
@@ -228,13 +291,48 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
     << "</text>\n";
   o << "<text x=\"" << left - 5 << "\" y=\"" << errTop + errH << "\" text-anchor=\"end\">0</text>\n";
   o << "<text x=\"" << left + ew + 5 << "\" y=\"" << errTop + errH / 2 << "\">error (m)</text>\n";
+
+  // Scale of each window over time (same time axis), dashed at the median.
+  if (scaleDrift) {
+    const ScaleDriftResult& d = *scaleDrift;
+    double s0 = d.minScale.value_or(1.0), s1 = d.maxScale.value_or(1.0);
+    const double pad = std::max(0.05 * (s1 - s0), 0.02 * std::max(std::abs(s1), 1e-9));
+    s0 -= pad;
+    s1 += pad;
+    auto sx = [&](double ts) { return left + std::clamp((ts - tmin) / tspan, 0.0, 1.0) * ew; };
+    auto sy = [&](double s) { return scaleTop + scaleH - (s - s0) / (s1 - s0) * scaleH; };
+    o << "<rect x=\"" << left << "\" y=\"" << scaleTop << "\" width=\"" << ew << "\" height=\"" << scaleH
+      << "\" fill=\"none\" stroke=\"#888\"/>\n";
+    o << "<g id=\"scale\" fill=\"none\" stroke=\"#2ca02c\" stroke-width=\"1.5\">\n";
+    for (const auto& w : d.windows)
+      if (w.usable)
+        o << "<polyline points=\"" << sx(w.start) << "," << sy(w.scale) << " " << sx(w.end) << ","
+          << sy(w.scale) << "\"/>\n";
+    o << "</g>\n";
+    if (d.medianScale)
+      o << "<line id=\"scale_median\" x1=\"" << left << "\" y1=\"" << sy(*d.medianScale) << "\" x2=\""
+        << left + ew << "\" y2=\"" << sy(*d.medianScale) << "\" stroke=\"#555\" stroke-dasharray=\"5,4\"/>\n";
+    o << "<text x=\"" << left + ew / 2 << "\" y=\"" << scaleTop + scaleH + 18
+      << "\" text-anchor=\"middle\">time (s) " << fmt("%.3f", tmin) << " .. " << fmt("%.3f", tmax) << ", "
+      << fmt("%g", d.windowSeconds) << "-s windows";
+    if (d.drift) o << ", drift " << fmt("%.4f", *d.drift);
+    o << "</text>\n";
+    o << "<text x=\"" << left - 5 << "\" y=\"" << scaleTop + 10 << "\" text-anchor=\"end\">"
+      << fmt("%.4g", s1) << "</text>\n";
+    o << "<text x=\"" << left - 5 << "\" y=\"" << scaleTop + scaleH << "\" text-anchor=\"end\">"
+      << fmt("%.4g", s0) << "</text>\n";
+    o << "<text x=\"" << left + ew + 5 << "\" y=\"" << scaleTop + scaleH / 2 << "\">scale</text>\n";
+    if (d.medianScale)
+      o << "<text x=\"" << left + ew + 5 << "\" y=\"" << sy(*d.medianScale) + 15 << "\" fill=\"#555\">median "
+        << fmt("%.4g", *d.medianScale) << "</text>\n";
+  }
   o << "</svg>\n";
   return o.str();
 }
 
 void writeSvgPlot(const std::filesystem::path& path, const Trajectory& gt, const AteResult& ate,
-                  const std::string& title) {
-  writeFileAtomic(path, svgPlot(gt, ate, title));
+                  const std::string& title, const std::optional<ScaleDriftResult>& scaleDrift) {
+  writeFileAtomic(path, svgPlot(gt, ate, title, scaleDrift));
 }
 
 }  // namespace interpslam

@@ -9,6 +9,7 @@
 #include "eval/ate.hpp"
 #include "eval/kitti_metric.hpp"
 #include "eval/rpe.hpp"
+#include "eval/scale_drift.hpp"
 
 namespace interpslam {
 
@@ -21,20 +22,26 @@ struct EvalReport {
   AteResult ate;
   std::optional<RpeResult> rpe;
   std::optional<KittiResult> kitti;
+  std::optional<ScaleDriftResult> scaleDrift;  // `eval --scale-windows`
 };
 
-// Multi-line human-readable table (ATE, and RPE / KITTI when present).
+// Multi-line human-readable table (ATE, and RPE / KITTI / scale per window when present).
 std::string formatTable(const EvalReport& report);
 // One-line JSON object with exactly the keys rmse, mean, median, std, min, max, pairs, scale.
 std::string ateSummaryJson(const AteResult& ate);
-// Pretty-printed JSON of the whole report ("ate", and "rpe" / "kitti" when present).
+// The same object with "scale_drift" added when scaleDrift is set (else byte-identical to the above).
+std::string ateSummaryJson(const AteResult& ate, const std::optional<ScaleDriftResult>& scaleDrift);
+// Pretty-printed JSON of the whole report ("ate", and "rpe" / "kitti" / "scale_drift" when present).
 std::string reportJson(const EvalReport& report);
 void writeReportJson(const std::filesystem::path& path, const EvalReport& report);  // atomic
 
 // SVG document: ground truth vs aligned estimate projected on the two axes of largest
-// ground-truth extent, and translational error over time.
-std::string svgPlot(const Trajectory& groundTruth, const AteResult& ate, const std::string& title = "");
+// ground-truth extent, and translational error over time; with scaleDrift a third panel (id "scale"):
+// the Sim3 scale of each window over time, dashed at the median.
+std::string svgPlot(const Trajectory& groundTruth, const AteResult& ate, const std::string& title = "",
+                    const std::optional<ScaleDriftResult>& scaleDrift = std::nullopt);
 void writeSvgPlot(const std::filesystem::path& path, const Trajectory& groundTruth, const AteResult& ate,
-                  const std::string& title = "");  // atomic
+                  const std::string& title = "",
+                  const std::optional<ScaleDriftResult>& scaleDrift = std::nullopt);  // atomic
 
 }  // namespace interpslam

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/ate.hpp"
+#include "eval/report.hpp"
 #include "geometry/se3.hpp"
 #include "io/trajectory.hpp"
 #include "test_support.hpp"
@@ -58,6 +60,26 @@ void expectOneLineError(const test::CommandResult& r, const std::string& mustCon
   EXPECT_FALSE(out.empty());
   EXPECT_EQ(out.find('\n'), std::string::npos) << r.output;
   EXPECT_NE(out.find(mustContain), std::string::npos) << "expected '" << mustContain << "' in: " << r.output;
+}
+
+// Ground truth (a 3D curve, 30 Hz, 20 s) and an estimate moved rigidly and scaled by 1 / s_k in
+// 4-s window k, s_k = 1.2, 1.6, 2.0, 2.4, 2.8: window scales s_k, drift 2.8 / 1.2.
+void writeScaleSteps(const TempDir& dir) {
+  std::string gt, est;
+  const Eigen::Matrix3d Ra = expSO3({0.4, -0.2, 1.3});
+  const Eigen::Vector3d ta(3.0, -1.0, 0.5);
+  for (int i = 0; i < 600; ++i) {
+    const double t = i / 30.0;
+    const Eigen::Vector3d p(2.0 * std::cos(0.3 * t) + 0.5 * std::cos(0.9 * t),
+                            2.0 * std::sin(0.3 * t) + 0.3 * std::sin(1.1 * t),
+                            0.4 * std::sin(0.5 * t) + 0.1 * t);
+    const Eigen::Matrix3d R = expSO3({0.1 * t, 0.05 * t, 0.2 * std::sin(t)});
+    const double s = 1.2 + 0.4 * (i / 120);  // window k = i / 120 (t = 4 k exactly at i = 120 k)
+    gt += tumLine(t, p, Eigen::Quaterniond(R));
+    est += tumLine(t, Ra * (p / s) + ta, Eigen::Quaterniond(Ra * R));
+  }
+  writeText(dir / "gt.txt", gt);
+  writeText(dir / "est.txt", est);
 }
 
 }  // namespace
@@ -231,4 +253,125 @@ TEST(EvalCli, BadOptions) {
   expectOneLineError(runCli("eval " + files + " --rpe --delta 1.5"), "--delta");
   expectOneLineError(runCli("eval " + files + " --rpe --delta 1000"), "RPE");
   expectOneLineError(runCli("eval " + q(dir / "gt.txt")), "est");
+}
+
+TEST(EvalCli, ScaleWindowsTableEndsWithTheDriftLine) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  auto r = runCli("eval " + q(dir / "gt.txt") + " " + q(dir / "est.txt") + " --align sim3 --scale-windows 4");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("ATE trans"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Scale per 4-s window"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("scale drift (largest / smallest): 2.333333 over 5 windows"), std::string::npos)
+      << r.output;
+  // one line a window
+  for (const char* scale : {"1.200000", "1.600000", "2.000000", "2.400000", "2.800000"})
+    EXPECT_NE(r.output.find(scale), std::string::npos) << scale << " in " << r.output;
+}
+
+TEST(EvalCli, ScaleWindowsJsonAddsScaleDriftWhateverTheAlignment) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  const std::string files = q(dir / "gt.txt") + " " + q(dir / "est.txt");
+  std::optional<double> first;
+  for (const char* align : {"sim3", "se3", "none"}) {
+    auto r = runCli("eval " + files + " --align " + align + " --json --scale-windows 4");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(r.output);
+    std::set<std::string> keys;
+    for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+    EXPECT_EQ(keys, (std::set<std::string>{"rmse", "mean", "median", "std", "min", "max", "pairs", "scale",
+                                           "scale_drift"}));
+    const auto& d = j["scale_drift"];
+    EXPECT_NEAR(d["drift"].get<double>(), 2.8 / 1.2, 1e-6) << align;
+    EXPECT_NEAR(d["min_scale"].get<double>(), 1.2, 1e-6);
+    EXPECT_NEAR(d["max_scale"].get<double>(), 2.8, 1e-6);
+    EXPECT_EQ(d["window_s"].get<double>(), 4.0);
+    ASSERT_EQ(d["windows"].size(), 5u);
+    EXPECT_EQ(d["windows"][0]["pairs"].get<int>(), 120);
+    EXPECT_NEAR(d["windows"][2]["scale"].get<double>(), 2.0, 1e-6);
+    EXPECT_NEAR(d["windows"][2]["start"].get<double>(), 8.0, 1e-9);
+    EXPECT_NEAR(d["windows"][2]["end"].get<double>(), 12.0, 1e-9);
+    EXPECT_LT(d["windows"][2]["rmse"].get<double>(), 1e-6);
+    EXPECT_TRUE(d["skipped"].empty());
+    if (!first) first = d["drift"].get<double>();
+    EXPECT_EQ(d["drift"].get<double>(), *first) << "the windows do not depend on --align";
+    // the global ATE is as without the flag
+    auto plain = runCli("eval " + files + " --align " + align + " --json");
+    auto jp = nlohmann::json::parse(plain.output);
+    EXPECT_EQ(j["rmse"], jp["rmse"]);
+    EXPECT_EQ(j["scale"], jp["scale"]);
+  }
+}
+
+TEST(EvalCli, JsonWithoutScaleWindowsIsUnchanged) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  auto r = runCli("eval " + q(dir / "gt.txt") + " " + q(dir / "est.txt") + " --align sim3 --json");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  std::set<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+  EXPECT_EQ(keys, (std::set<std::string>{"rmse", "mean", "median", "std", "min", "max", "pairs", "scale"}));
+  // byte for byte the library's summary
+  AteResult ref =
+      computeAte(readTrajectory(dir / "gt.txt"), readTrajectory(dir / "est.txt"), AlignMode::Sim3);
+  EXPECT_EQ(r.output, ateSummaryJson(ref) + "\n");
+  auto t = runCli("eval " + q(dir / "gt.txt") + " " + q(dir / "est.txt") + " --align sim3");
+  EXPECT_EQ(t.output.find("Scale per"), std::string::npos) << t.output;
+}
+
+TEST(EvalCli, ScaleWindowsPlotHasTheScalePanelAndReportTheObject) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  const std::string files = q(dir / "gt.txt") + " " + q(dir / "est.txt");
+  auto r = runCli("eval " + files + " --align sim3 --scale-windows 4 --plot " + q(dir / "plot.svg") +
+                  " --report " + q(dir / "report.json"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  std::string svg = test::readText(dir / "plot.svg");
+  EXPECT_NE(svg.find("id=\"scale\""), std::string::npos);
+  EXPECT_NE(svg.find("id=\"error\""), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+  auto j = nlohmann::json::parse(test::readText(dir / "report.json"));
+  ASSERT_TRUE(j.contains("scale_drift"));
+  EXPECT_NEAR(j["scale_drift"]["drift"].get<double>(), 2.8 / 1.2, 1e-6);
+  EXPECT_EQ(j["scale_drift"]["windows"].size(), 5u);
+
+  auto plain = runCli("eval " + files + " --align sim3 --plot " + q(dir / "plain.svg") + " --report " +
+                      q(dir / "plain.json"));
+  ASSERT_EQ(plain.exitCode, 0) << plain.output;
+  EXPECT_EQ(test::readText(dir / "plain.svg").find("id=\"scale\""), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(test::readText(dir / "plain.json")).contains("scale_drift"));
+}
+
+TEST(EvalCli, ScaleWindowsWithFewerThanTwoWindowsIsNotAnError) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  const std::string files = q(dir / "gt.txt") + " " + q(dir / "est.txt");
+  auto r = runCli("eval " + files + " --scale-windows 100");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("scale drift: needs at least 2 windows with motion"), std::string::npos)
+      << r.output;
+  auto j = runCli("eval " + files + " --scale-windows 100 --json");
+  ASSERT_EQ(j.exitCode, 0) << j.output;
+  auto d = nlohmann::json::parse(j.output)["scale_drift"];
+  EXPECT_TRUE(d["drift"].is_null());
+  EXPECT_EQ(d["windows"].size(), 1u);
+}
+
+TEST(EvalCli, BadScaleWindowsIsOneLineAndWritesNothing) {
+  TempDir dir("evalcli");
+  writeScaleSteps(dir);
+  const std::string files = q(dir / "gt.txt") + " " + q(dir / "est.txt");
+  for (const char* bad : {"0", "-4", "nan", "inf", "abc", "4s", "''"}) {
+    expectOneLineError(runCli("eval " + files + " --scale-windows " + bad + " --plot " + q(dir / "p.svg") +
+                              " --report " + q(dir / "r.json")),
+                       "--scale-windows");
+    EXPECT_FALSE(std::filesystem::exists(dir / "p.svg")) << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir / "r.json")) << bad;
+  }
+  // validated before any file is read
+  expectOneLineError(runCli("eval " + q(dir / "nope.txt") + " " + q(dir / "est.txt") + " --scale-windows 0"),
+                     "--scale-windows");
 }

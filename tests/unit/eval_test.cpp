@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <set>
@@ -16,6 +17,7 @@
 #include "eval/kitti_metric.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe.hpp"
+#include "eval/scale_drift.hpp"
 #include "geometry/se3.hpp"
 #include "geometry/umeyama.hpp"
 #include "util/error.hpp"
@@ -598,4 +600,224 @@ TEST(Report, FullReportTableAndSvg) {
   EXPECT_NE(svg.find("id=\"error\""), std::string::npos);
   EXPECT_NE(svg.find("&lt;title&gt; &amp;"), std::string::npos);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
+}
+
+// ---------------------------------------------------------------- scale drift
+
+namespace {
+
+// A 3D wandering curve at 30 Hz for 20 s (600 poses, t = i / 30), turning as it goes.
+Trajectory wanderingCurve() {
+  Trajectory traj;
+  for (int i = 0; i < 600; ++i) {
+    const double t = i / 30.0;
+    const Eigen::Vector3d p(2.0 * std::cos(0.3 * t) + 0.5 * std::cos(0.9 * t),
+                            2.0 * std::sin(0.3 * t) + 0.3 * std::sin(1.1 * t),
+                            0.4 * std::sin(0.5 * t) + 0.1 * t);
+    traj.push_back({t, SE3(expSO3({0.1 * t, 0.05 * t, 0.2 * std::sin(t)}), p)});
+  }
+  return traj;
+}
+
+// Estimate position = Ra (p_gt / scale(t)) + ta, orientation Ra R_gt: the estimate -> ground truth
+// Sim3 scale at time t is scale(t).
+template <class ScaleOfTime>
+Trajectory scaledEstimate(const Trajectory& gt, ScaleOfTime scale) {
+  const Eigen::Matrix3d Ra = expSO3({0.4, -0.2, 1.3});
+  const Eigen::Vector3d ta(3.0, -1.0, 0.5);
+  Trajectory est;
+  for (const auto& p : gt)
+    est.push_back({p.timestamp, SE3(Ra * p.T_wc.R, Ra * (p.T_wc.t / scale(p.timestamp)) + ta)});
+  return est;
+}
+
+// Estimate whose steps are the ground-truth steps divided by scale(t) at the step's middle, moved
+// rigidly as in scaledEstimate: how a monocular estimate drifts in scale.
+template <class ScaleOfTime>
+Trajectory driftingEstimate(const Trajectory& gt, ScaleOfTime scale) {
+  const Eigen::Matrix3d Ra = expSO3({0.4, -0.2, 1.3});
+  const Eigen::Vector3d ta(3.0, -1.0, 0.5);
+  Trajectory est;
+  Eigen::Vector3d p = gt.front().T_wc.t / scale(gt.front().timestamp);
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    if (i > 0) p += (gt[i].T_wc.t - gt[i - 1].T_wc.t) / scale(0.5 * (gt[i].timestamp + gt[i - 1].timestamp));
+    est.push_back({gt[i].timestamp, SE3(Ra * gt[i].T_wc.R, Ra * p + ta)});
+  }
+  return est;
+}
+
+// Piecewise constant per 4-s window k: 1.2, 1.6, 2.0, 2.4, 2.8 (the ramp 1 + 0.1 t at the window centres).
+double stepScale(double t) { return 1.2 + 0.4 * std::floor(t / 4.0); }
+
+}  // namespace
+
+TEST(ScaleDrift, PiecewiseConstantScaleIsRecoveredExactlyPerWindow) {
+  Trajectory gt = wanderingCurve();
+  Trajectory est = scaledEstimate(gt, stepScale);
+  ScaleDriftResult r = computeScaleDrift(gt, est, associate(gt, est), 4.0);
+  ASSERT_EQ(r.windows.size(), 5u);
+  EXPECT_EQ(r.usableWindows, 5u);
+  EXPECT_EQ(r.emptyWindows, 0u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    const ScaleWindow& w = r.windows[k];
+    EXPECT_EQ(w.index, k);
+    EXPECT_TRUE(w.usable) << w.reason;
+    EXPECT_EQ(w.pairs, 120u);
+    EXPECT_NEAR(w.start, 4.0 * k, 1e-12);
+    EXPECT_NEAR(w.end, 4.0 * (k + 1), 1e-12);
+    // Within a window the estimate is exactly a similarity of the ground truth.
+    EXPECT_NEAR(w.scale, 1.2 + 0.4 * k, 1e-9) << "window " << k;
+    EXPECT_LT(w.rmse, 1e-9) << "window " << k;
+  }
+  ASSERT_TRUE(r.drift.has_value());
+  EXPECT_NEAR(*r.drift, 2.8 / 1.2, 1e-9);
+  EXPECT_NEAR(*r.minScale, 1.2, 1e-9);
+  EXPECT_NEAR(*r.maxScale, 2.8, 1e-9);
+  EXPECT_NEAR(*r.medianScale, 2.0, 1e-9);
+}
+
+TEST(ScaleDrift, LinearRampIsFollowedToSecondOrder) {
+  // Monocular scale drift: each step of the estimate is the ground-truth step divided by
+  // scale(t) = 1 + 0.1 t (1 -> 3 over the 20 s). In window k, centre c, scale(t) = s_c (1 + e(t)),
+  // e(t) = a (t - c), a = 0.1 / s_c, so for a locally straight, even-paced path with velocity v,
+  // est(t) - est(c) = (v / s_c) [(t - c) - a (t - c)^2 / 2 + O(a^2 (t - c)^3)]. The quadratic term is
+  // even about c and so orthogonal to the odd displacement (t - c) over the symmetric window: it
+  // does not change the least-squares scale to first order. What is left is second order in
+  // a h (h = 2 s, the half window): (a h)^2 = (0.2 / s_c)^2 = 2.8% for s_c = 1.2 and 0.5% for 2.8, plus
+  // the curvature and uneven pace of the curve (here at most 2.7%). Tolerance: 5% of s_c, the drift
+  // within 5% of 2.8 / 1.2.
+  // (Scaling positions about a fixed origin instead is first order off: the window's centroid c_gt
+  // moves as c_gt e(t), comparable to the window's own motion.)
+  Trajectory gt = wanderingCurve();
+  Trajectory est = driftingEstimate(gt, [](double t) { return 1.0 + 0.1 * t; });
+  ScaleDriftResult r = computeScaleDrift(gt, est, associate(gt, est), 4.0);
+  ASSERT_EQ(r.usableWindows, 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double centre = 1.0 + 0.1 * (4.0 * k + 2.0);
+    EXPECT_NEAR(r.windows[k].scale, centre, 0.05 * centre) << "window " << k;
+    EXPECT_GT(r.windows[k].rmse, 0.0);  // no longer an exact similarity
+  }
+  // Scales grow window after window.
+  for (std::size_t k = 1; k < 5; ++k) EXPECT_GT(r.windows[k].scale, r.windows[k - 1].scale);
+  ASSERT_TRUE(r.drift.has_value());
+  EXPECT_NEAR(*r.drift, *r.maxScale / *r.minScale, 1e-12);
+  EXPECT_NEAR(*r.drift, 2.8 / 1.2, 0.05 * 2.8 / 1.2);
+}
+
+TEST(ScaleDrift, ConstantScaleHasNoDrift) {
+  Trajectory gt = wanderingCurve();
+  Trajectory est = scaledEstimate(gt, [](double) { return 1.7; });
+  ScaleDriftResult r = computeScaleDrift(gt, est, associate(gt, est), 4.0);
+  ASSERT_EQ(r.usableWindows, 5u);
+  for (const auto& w : r.windows) EXPECT_NEAR(w.scale, 1.7, 1e-9);
+  ASSERT_TRUE(r.drift.has_value());
+  EXPECT_NEAR(*r.drift, 1.0, 1e-6);
+  // The same with windows of 3 s: 7 windows, the last one shorter.
+  ScaleDriftResult r3 = computeScaleDrift(gt, est, associate(gt, est), 3.0);
+  EXPECT_EQ(r3.usableWindows, 7u);
+  EXPECT_NEAR(*r3.drift, 1.0, 1e-6);
+}
+
+TEST(ScaleDrift, WindowLengthMustBePositiveAndFinite) {
+  Trajectory gt = wanderingCurve();
+  auto m = associate(gt, gt);
+  EXPECT_THROW(computeScaleDrift(gt, gt, m, 0.0), Error);
+  EXPECT_THROW(computeScaleDrift(gt, gt, m, -4.0), Error);
+  EXPECT_THROW(computeScaleDrift(gt, gt, m, std::nan("")), Error);
+  EXPECT_THROW(computeScaleDrift(gt, gt, m, std::numeric_limits<double>::infinity()), Error);
+  EXPECT_THROW(computeScaleDrift(gt, gt, m, 1e-300), Error);        // too many windows
+  EXPECT_THROW(computeScaleDrift(gt, gt, {{600, 0}}, 4.0), Error);  // index out of range
+  EXPECT_NO_THROW(computeScaleDrift(gt, gt, m, 4.0));
+}
+
+TEST(ScaleDrift, SparseAndStillWindowsAreSkippedWithAReason) {
+  // 0..8 s moving, 8..12 s standing still, then two poses at 13.0 and 13.1 s and, after an empty
+  // window, one moving window again at 20..24 s.
+  Trajectory gt;
+  for (int i = 0; i < 240; ++i)
+    gt.push_back({i / 30.0, SE3(Eigen::Matrix3d::Identity(), {0.1 * i / 30.0, std::sin(i / 30.0), 0})});
+  const Eigen::Vector3d still = gt.back().T_wc.t;
+  for (int i = 240; i < 360; ++i)
+    gt.push_back({i / 30.0, SE3(Eigen::Matrix3d::Identity(), still + Eigen::Vector3d(1e-5 * (i % 2), 0, 0))});
+  gt.push_back({13.0, SE3(Eigen::Matrix3d::Identity(), {1, 1, 1})});
+  gt.push_back({13.1, SE3(Eigen::Matrix3d::Identity(), {2, 1, 1})});
+  for (int i = 600; i < 720; ++i)
+    gt.push_back({i / 30.0, SE3(Eigen::Matrix3d::Identity(), {std::cos(i / 30.0), 0.2 * i / 30.0, 0})});
+  Trajectory est = scaledEstimate(gt, stepScale);
+  ScaleDriftResult r = computeScaleDrift(gt, est, associate(gt, est), 4.0);
+  ASSERT_EQ(r.windows.size(), 5u);  // windows 0, 1, 2, 3, 5
+  EXPECT_EQ(r.emptyWindows, 1u);    // window 4
+  EXPECT_TRUE(r.windows[0].usable);
+  EXPECT_TRUE(r.windows[1].usable);
+  EXPECT_FALSE(r.windows[2].usable);
+  EXPECT_EQ(r.windows[2].pairs, 120u);
+  EXPECT_NE(r.windows[2].reason.find("moves"), std::string::npos) << r.windows[2].reason;
+  EXPECT_FALSE(r.windows[3].usable);
+  EXPECT_EQ(r.windows[3].pairs, 2u);
+  EXPECT_NE(r.windows[3].reason.find("2 pairs"), std::string::npos) << r.windows[3].reason;
+  EXPECT_EQ(r.windows[4].index, 5u);
+  EXPECT_TRUE(r.windows[4].usable);
+  EXPECT_NEAR(r.windows[4].scale, stepScale(21.0), 1e-9);
+  EXPECT_EQ(r.usableWindows, 3u);
+  ASSERT_TRUE(r.drift.has_value());
+  EXPECT_NEAR(*r.drift, stepScale(21.0) / stepScale(1.0), 1e-9);
+  EXPECT_EQ(kScaleWindowMinPairs, 3u);
+
+  // One usable window: no drift, not an error.
+  ScaleDriftResult one = computeScaleDrift(gt, est, associate(gt, est), 100.0);
+  EXPECT_EQ(one.usableWindows, 1u);
+  EXPECT_FALSE(one.drift.has_value());
+  ASSERT_TRUE(one.minScale.has_value());
+}
+
+TEST(Report, ScaleDriftInTableJsonAndSvg) {
+  Trajectory gt = wanderingCurve();
+  Trajectory est = scaledEstimate(gt, stepScale);
+  EvalReport rep;
+  rep.ate = computeAte(gt, est, AlignMode::Sim3);
+  const std::string before = ateSummaryJson(rep.ate);
+  EXPECT_EQ(ateSummaryJson(rep.ate, std::nullopt), before);  // byte-identical without the windows
+  const std::string tableBefore = formatTable(rep);
+  const std::string svgBefore = svgPlot(gt, rep.ate);
+  EXPECT_EQ(svgBefore.find("id=\"scale\""), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(reportJson(rep)).contains("scale_drift"));
+
+  rep.scaleDrift = computeScaleDrift(gt, est, rep.ate.matches, 4.0);
+  std::string table = formatTable(rep);
+  EXPECT_EQ(table.rfind(tableBefore, 0), 0u);  // the old table, then the new section
+  EXPECT_NE(table.find("Scale per 4-s window"), std::string::npos) << table;
+  EXPECT_NE(table.find("scale drift (largest / smallest): 2.333333 over 5 windows"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("2.800000"), std::string::npos) << table;
+
+  auto j = nlohmann::json::parse(ateSummaryJson(rep.ate, rep.scaleDrift));
+  EXPECT_EQ(j.size(), 9u);
+  const auto& d = j["scale_drift"];
+  EXPECT_EQ(d["window_s"].get<double>(), 4.0);
+  ASSERT_EQ(d["windows"].size(), 5u);
+  for (const char* key : {"start", "end", "pairs", "scale", "rmse"})
+    EXPECT_TRUE(d["windows"][0].contains(key)) << key;
+  EXPECT_NEAR(d["windows"][4]["scale"].get<double>(), 2.8, 1e-9);
+  EXPECT_NEAR(d["drift"].get<double>(), 2.8 / 1.2, 1e-9);
+  EXPECT_NEAR(d["min_scale"].get<double>(), 1.2, 1e-9);
+  EXPECT_NEAR(d["max_scale"].get<double>(), 2.8, 1e-9);
+  EXPECT_TRUE(d["skipped"].is_array());
+  EXPECT_TRUE(d["skipped"].empty());
+  auto full = nlohmann::json::parse(reportJson(rep));
+  EXPECT_EQ(full["scale_drift"], d);
+
+  std::string svg = svgPlot(gt, rep.ate, "", rep.scaleDrift);
+  EXPECT_NE(svg.find("id=\"scale\""), std::string::npos);
+  EXPECT_NE(svg.find("id=\"scale_median\""), std::string::npos);
+  EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
+  EXPECT_NE(svg.find(">scale</text>"), std::string::npos);
+  EXPECT_NE(svg.find("id=\"error\""), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+
+  // Fewer than two usable windows: said in the table, null in JSON.
+  rep.scaleDrift = computeScaleDrift(gt, est, rep.ate.matches, 100.0);
+  EXPECT_NE(formatTable(rep).find("scale drift: needs at least 2 windows with motion"), std::string::npos);
+  auto j1 = nlohmann::json::parse(ateSummaryJson(rep.ate, rep.scaleDrift));
+  EXPECT_TRUE(j1["scale_drift"]["drift"].is_null());
+  EXPECT_EQ(svgPlot(gt, rep.ate, "", rep.scaleDrift).find("nan"), std::string::npos);
 }
