@@ -169,6 +169,8 @@ RunSummary runSequence(const RunOptions& o) {
                         {"matches", r.matches},
                         {"inliers", r.inliers},
                         {"keyframe", r.newKeyFrame},
+                        {"keyframe_median_depth", r.newKeyFrame ? nlohmann::json(system.tracking().lastKeyFrameMedianDepth())
+                                                                : nlohmann::json(nullptr)},
                         {"relocalized", r.relocalized},
                         {"reference_retry", r.referenceRetry},
                         {"reference_pnp", r.referencePnP},
@@ -207,6 +209,9 @@ RunSummary runSequence(const RunOptions& o) {
   writeTumTrajectory(s.trajectoryFile, system.trajectory());
   writeTumTrajectory(s.keyFramesFile, system.keyFrameTrajectory());
   LocalMappingStats ms = system.mappingStats();
+  nlohmann::json kfDepths = nlohmann::json::array();
+  for (const auto& k : system.keyFrameMedianDepths())
+    kfDepths.push_back({{"timestamp", k.timestamp}, {"synthetic", k.synthetic}, {"median_depth", k.medianDepth}});
   nlohmann::json j = {
       {"dataset", o.dataset.string()},
       {"settings", o.settings.string()},
@@ -253,6 +258,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"bundle_adjustments", ms.bundleAdjustments},
         {"total_ms", ms.totalMs},
         {"bundle_ms", ms.bundleMs}}},
+      {"keyframe_depths", kfDepths},
       {"per_frame", perFrame}};
   writeFileAtomic(s.statsFile, j.dump(1) + "\n");
   return s;

@@ -64,6 +64,15 @@ Trajectory System::keyFrameTrajectory() const {
   return out;
 }
 
+std::vector<System::KeyFrameDepth> System::keyFrameMedianDepths() const {
+  std::shared_lock lock(map_->mutex());
+  std::vector<KeyFrameDepth> out;
+  for (KeyFrame* kf : map_->keyFrames())
+    if (!kf->bad) out.push_back({kf->timestamp, kf->synthetic, kf->sceneMedianDepth()});
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.timestamp < b.timestamp; });
+  return out;
+}
+
 std::size_t System::numKeyFrames() const {
   std::shared_lock lock(map_->mutex());
   return map_->numKeyFrames();

@@ -41,6 +41,14 @@ class System {
   Trajectory trajectory() const;
   // T_wc of every keyframe still in the map (real frames only), sorted by time.
   Trajectory keyFrameTrajectory() const;
+  // Every keyframe still in the map (synthesized ones too), sorted by time, with the median depth
+  // of its points now (after local bundle adjustment): a scale trace that needs no ground truth.
+  struct KeyFrameDepth {
+    double timestamp;
+    bool synthetic;
+    double medianDepth;  // -1: no points
+  };
+  std::vector<KeyFrameDepth> keyFrameMedianDepths() const;
 
   const Map& map() const { return *map_; }
   const Tracking& tracking() const { return *tracking_; }

@@ -183,6 +183,7 @@ bool Tracking::initializeRgbd(FrameResult&) {
     mp->updateNormalAndDepth();
     current_.points[i] = mp;
   }
+  lastKeyFrameMedianDepth_ = kf->sceneMedianDepth();
   mapper_.insertKeyFrame(kf);
   lastKeyFrame_ = referenceKF_ = current_.referenceKF = kf;
   lastKeyFrameClock_ = clock_;
@@ -266,6 +267,7 @@ bool Tracking::createInitialMonocularMap(const std::vector<Eigen::Vector3d>& poi
   current_.T_cw = kfCur->T_cw;
   for (int j = 0; j < current_.size(); ++j)
     if (current_.points[j] && current_.points[j]->bad) current_.points[j] = nullptr;
+  lastKeyFrameMedianDepth_ = kfCur->sceneMedianDepth();
   mapper_.insertKeyFrame(kfIni);
   mapper_.insertKeyFrame(kfCur);
   lastKeyFrame_ = referenceKF_ = current_.referenceKF = kfCur;
@@ -666,6 +668,7 @@ void Tracking::createNewKeyFrame() {
       if (d > rig_.closeDepth && nPoints > 100) break;
     }
   }
+  lastKeyFrameMedianDepth_ = kf->sceneMedianDepth();
   mapper_.insertKeyFrame(kf);
   lastKeyFrame_ = kf;
   lastKeyFrameClock_ = clock_;

@@ -110,6 +110,11 @@ class Tracking {
   };
   const std::vector<RelativePose>& relativePoses() const { return relative_; }
 
+  // Median depth of the points of the keyframe made last, when it was made (ORB-SLAM2's
+  // ComputeSceneMedianDepth; -1 before the first). In map units: for monocular a trace of the map's
+  // scale over time that needs no ground truth (the scene's depth changes slowly in most sequences).
+  double lastKeyFrameMedianDepth() const { return lastKeyFrameMedianDepth_; }
+
   std::uint64_t resets() const { return resets_; }
   // Keyframes taken out again by restore() (made during an attempt that the caller threw away).
   std::uint64_t discardedKeyFrames() const { return discardedKeyFrames_; }
@@ -199,6 +204,7 @@ class Tracking {
   std::vector<RelativePose> relative_;
   std::uint64_t resets_ = 0;
   std::uint64_t discardedKeyFrames_ = 0;
+  double lastKeyFrameMedianDepth_ = -1.0;
   std::uint64_t lostSince_ = 0;  // clock_ when tracking was lost
   std::optional<SE3> lastKnownPose_;
   bool allowReset_ = true;

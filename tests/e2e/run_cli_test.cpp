@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "io/trajectory.hpp"
@@ -67,6 +68,58 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   auto e = runCli("eval '" + (seq() / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
   ASSERT_EQ(e.exitCode, 0) << e.output;
   EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.05);
+}
+
+TEST_F(RunCli, StatsRecordTheMedianDepthOfEveryKeyFrame) {
+  // per frame: the new keyframe's median point depth when it was made (null otherwise); at the
+  // end: every keyframe of the map with its median depth then. RGB-D depth is metric, so the
+  // first keyframe's median is the median depth of the scene where its keypoints are.
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + out.path().string() + "' --sequential --quiet --interp off");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  int keyFrames = 0;
+  std::vector<double> depths;
+  for (const auto& f : j["per_frame"]) {
+    ASSERT_TRUE(f.contains("keyframe_median_depth"));
+    if (f["keyframe"].get<bool>()) {
+      ++keyFrames;
+      ASSERT_TRUE(f["keyframe_median_depth"].is_number()) << f.dump();
+      depths.push_back(f["keyframe_median_depth"].get<double>());
+    } else {
+      EXPECT_TRUE(f["keyframe_median_depth"].is_null()) << f.dump();
+    }
+  }
+  ASSERT_GE(keyFrames, 2);
+  // the room's walls are 1-4 m from the camera (synth/scene.cpp)
+  for (double d : depths) {
+    EXPECT_GT(d, 0.8);
+    EXPECT_LT(d, 4.0);
+  }
+  std::istringstream depthIndex(readText(seq() / "depth.txt"));
+  std::string line, stamp, file;
+  while (std::getline(depthIndex, line) && (line.empty() || line[0] == '#')) {
+  }
+  std::istringstream(line) >> stamp >> file;
+  cv::Mat depth0 = cv::imread((seq() / file).string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(depth0.empty());
+  std::vector<float> px;
+  for (int y = 0; y < depth0.rows; ++y)
+    for (int x = 0; x < depth0.cols; ++x)
+      if (depth0.at<std::uint16_t>(y, x) > 0) px.push_back(depth0.at<std::uint16_t>(y, x) / 5000.0f);
+  std::nth_element(px.begin(), px.begin() + px.size() / 2, px.end());
+  EXPECT_NEAR(depths.front(), px[px.size() / 2], 0.25 * px[px.size() / 2]);
+  const auto& kfd = j["keyframe_depths"];
+  ASSERT_EQ(kfd.size(), j["keyframes"].get<std::size_t>());
+  double last = -1;
+  for (const auto& k : kfd) {
+    EXPECT_GT(k["timestamp"].get<double>(), last);
+    last = k["timestamp"].get<double>();
+    EXPECT_FALSE(k["synthetic"].get<bool>());
+    EXPECT_GT(k["median_depth"].get<double>(), 0.8);
+    EXPECT_LT(k["median_depth"].get<double>(), 4.0);
+  }
 }
 
 TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
