@@ -34,6 +34,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
+  app->add_flag("--depth-check", o->depthCheck,
+                "Monocular runs on a dataset with depth: compare each new keyframe's point depths with the "
+                "measured depth (its scale, map units per metre, in stats.json and the summary)");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf] {

@@ -31,6 +31,17 @@ std::vector<cv::Point2f> PinholeCamera::undistortPoints(const std::vector<cv::Po
   return out;
 }
 
+Eigen::Vector2d PinholeCamera::distortPoint(const Eigen::Vector2d& u) const {
+  if (!hasDistortion()) return u;
+  const double x = (u.x() - cx) / fx, y = (u.y() - cy) / fy;
+  const double r2 = x * x + y * y;
+  const auto [k1, k2, p1, p2, k3] = dist;
+  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  return {fx * xd + cx, fy * yd + cy};
+}
+
 PinholeCamera PinholeCamera::scaled(double s) const {
   PinholeCamera c = *this;
   c.fx *= s;

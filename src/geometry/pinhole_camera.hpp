@@ -31,6 +31,9 @@ struct PinholeCamera {
   }
   // Raw (distorted) pixel coordinates -> undistorted pixel coordinates. Identity without distortion.
   std::vector<cv::Point2f> undistortPoints(const std::vector<cv::Point2f>& raw) const;
+  // Undistorted pixel coordinates -> raw (distorted) ones, the model applied forward (the inverse
+  // of undistortPoints). Identity without distortion.
+  Eigen::Vector2d distortPoint(const Eigen::Vector2d& undistorted) const;
   // Scales intrinsics for an image resized by factor s (s = new/old).
   PinholeCamera scaled(double s) const;
 };

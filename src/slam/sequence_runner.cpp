@@ -65,9 +65,12 @@ RunSummary runSequence(const RunOptions& o) {
   DatasetOptions dopt;
   dopt.depthMapFactor = settings.depthMapFactor;
   dopt.fps = settings.fps;
-  dopt.useDepth = o.mode != "mono";
+  dopt.useDepth = o.mode != "mono" || o.depthCheck;
   auto dataset = openDataset(o.dataset, o.format, dopt);
   bool rgbd = o.mode == "rgbd" || (o.mode.empty() && dataset->hasDepth());
+  if (o.depthCheck && o.mode != "mono") throw Error("--depth-check: needs --mode mono (it checks a monocular map's scale)");
+  if (o.depthCheck && !dataset->hasDepth())
+    throw Error(o.dataset.string(), "--depth-check needs depth images, and this dataset has none");
   if (o.mode != "" && o.mode != "mono" && o.mode != "rgbd")
     throw Error("--mode: '" + o.mode + "' is not one of mono, rgbd");
   if (rgbd && !dataset->hasDepth())
@@ -132,6 +135,7 @@ RunSummary runSequence(const RunOptions& o) {
   double matches = 0, inliers = 0;
   auto t0 = std::chrono::steady_clock::now();
   double firstStamp = 0.0;
+  std::vector<double> depthScales;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t index = i * o.stride;
     FrameData f = dataset->load(index);
@@ -140,7 +144,7 @@ RunSummary runSequence(const RunOptions& o) {
       std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                              std::chrono::duration<double>(f.timestamp - firstStamp)));
     }
-    RealFrameReport rep = tracker.process(f.image, f.depth, f.timestamp);
+    RealFrameReport rep = tracker.process(f.image, o.depthCheck ? cv::Mat() : f.depth, f.timestamp);
     const FrameResult& r = rep.result;
     s.synthesizedFrames += rep.synthesizedTotal;
     s.synthesizedAccepted += rep.synthesized;
@@ -187,6 +191,12 @@ RunSummary runSequence(const RunOptions& o) {
                         {"interp_ms", rep.interpolationMs},
                         {"track_ms", r.trackMs},
                         {"extract_ms", r.extractMs}});
+    if (o.depthCheck) {
+      std::optional<double> scale;
+      if (r.newKeyFrame) scale = system.lastKeyFrameDepthScale(f.depth);
+      if (scale) depthScales.push_back(*scale);
+      perFrame.back()["keyframe_depth_scale"] = scale ? nlohmann::json(*scale) : nlohmann::json(nullptr);
+    }
     progress.update(i + 1);
   }
   system.finish();
@@ -197,6 +207,14 @@ RunSummary runSequence(const RunOptions& o) {
   s.extractMs = timing(extractMs);
   s.meanMatches = s.frames ? matches / s.frames : 0;
   s.meanInliers = s.frames ? inliers / s.frames : 0;
+  if (!depthScales.empty()) {
+    s.depthChecked = depthScales.size();
+    s.depthScaleMin = *std::min_element(depthScales.begin(), depthScales.end());
+    s.depthScaleMax = *std::max_element(depthScales.begin(), depthScales.end());
+    std::vector<double> sorted = depthScales;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    s.depthScaleMedian = sorted[sorted.size() / 2];
+  }
   s.keyFrames = system.numKeyFrames();
   s.mapPoints = system.numMapPoints();
   s.discardedKeyFrames = system.tracking().discardedKeyFrames();
@@ -259,6 +277,13 @@ RunSummary runSequence(const RunOptions& o) {
         {"total_ms", ms.totalMs},
         {"bundle_ms", ms.bundleMs}}},
       {"keyframe_depths", kfDepths},
+      {"depth_check",
+       o.depthCheck ? nlohmann::json({{"keyframes", s.depthChecked},
+                                      {"median_scale", s.depthChecked ? nlohmann::json(s.depthScaleMedian) : nlohmann::json(nullptr)},
+                                      {"min_scale", s.depthChecked ? nlohmann::json(s.depthScaleMin) : nlohmann::json(nullptr)},
+                                      {"max_scale", s.depthChecked ? nlohmann::json(s.depthScaleMax) : nlohmann::json(nullptr)},
+                                      {"drift", s.depthChecked ? nlohmann::json(s.depthScaleMax / s.depthScaleMin) : nlohmann::json(nullptr)}})
+                    : nlohmann::json(nullptr)},
       {"per_frame", perFrame}};
   writeFileAtomic(s.statsFile, j.dump(1) + "\n");
   return s;
@@ -288,6 +313,13 @@ std::string formatRunSummary(const RunSummary& s) {
     os << buf;
   } else {
     os << "interpolation off\n";
+  }
+  if (s.depthChecked) {
+    std::snprintf(buf, sizeof buf,
+                  "depth check: %zu keyframes, map units per metre median %.3f, min %.3f, max %.3f (largest / "
+                  "smallest %.2f)\n",
+                  s.depthChecked, s.depthScaleMedian, s.depthScaleMin, s.depthScaleMax, s.depthScaleMax / s.depthScaleMin);
+    os << buf;
   }
   std::snprintf(buf, sizeof buf, "wall %.1f s (%.1f frames/s)\n", s.wallSeconds, s.fps);
   os << buf;

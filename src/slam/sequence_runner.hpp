@@ -42,6 +42,10 @@ struct RunOptions {
   // ORB-SLAM2's examples do), so local mapping gets the time a live camera would give it. Without
   // it frames come as fast as tracking takes them and local mapping falls behind.
   bool realtime = false;
+  // Monocular runs on a dataset with depth images: check the map's scale against the measured
+  // depth at every new keyframe (System::lastKeyFrameDepthScale). The depth is read for this only;
+  // tracking never sees it.
+  bool depthCheck = false;
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,
@@ -65,6 +69,10 @@ struct RunSummary {
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again
   double interpolationMsPerFrame = 0;
+  // depthCheck: the keyframes' map-units-per-metre scale (median, smallest, largest of those with
+  // enough measured depth, and how many)
+  std::size_t depthChecked = 0;
+  double depthScaleMedian = 0, depthScaleMin = 0, depthScaleMax = 0;
   std::filesystem::path trajectoryFile, keyFramesFile, statsFile;
 };
 

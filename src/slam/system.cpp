@@ -1,6 +1,7 @@
 #include "slam/system.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <shared_mutex>
 
@@ -71,6 +72,28 @@ std::vector<System::KeyFrameDepth> System::keyFrameMedianDepths() const {
     if (!kf->bad) out.push_back({kf->timestamp, kf->synthetic, kf->sceneMedianDepth()});
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.timestamp < b.timestamp; });
   return out;
+}
+
+std::optional<double> System::lastKeyFrameDepthScale(const cv::Mat& depth, int minSamples) const {
+  if (depth.empty() || depth.type() != CV_32F) return std::nullopt;
+  std::shared_lock lock(map_->mutex());
+  const KeyFrame* kf = tracking_->lastKeyFrame();
+  if (!kf || kf->bad) return std::nullopt;
+  const PinholeCamera& cam = kf->rig->camera;
+  std::vector<double> ratios;
+  for (int i = 0; i < kf->size(); ++i) {
+    const MapPoint* mp = kf->points[i];
+    if (!mp || mp->bad) continue;
+    const Eigen::Vector2d raw = cam.distortPoint({kf->keysUn[i].pt.x, kf->keysUn[i].pt.y});
+    const int u = static_cast<int>(std::lround(raw.x())), v = static_cast<int>(std::lround(raw.y()));
+    if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+    const float z = depth.at<float>(v, u);
+    const double zEst = (kf->T_cw * mp->position).z();
+    if (z > 0 && std::isfinite(z) && zEst > 0) ratios.push_back(zEst / z);
+  }
+  if (static_cast<int>(ratios.size()) < minSamples) return std::nullopt;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  return ratios[ratios.size() / 2];
 }
 
 std::size_t System::numKeyFrames() const {

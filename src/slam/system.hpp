@@ -3,6 +3,7 @@
 // runs on its own thread, or inline after every frame with `sequential` (bit-for-bit repeatable).
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "io/settings.hpp"
 #include "io/trajectory.hpp"
@@ -49,6 +50,12 @@ class System {
     double medianDepth;  // -1: no points
   };
   std::vector<KeyFrameDepth> keyFrameMedianDepths() const;
+  // Scale check of a monocular map against measured depth (e.g. the depth images of an RGB-D
+  // dataset that runs monocular): the median over the last keyframe's points of their depth in
+  // that keyframe divided by the measured depth at the keypoint (depthMetres: CV_32F, the image the
+  // keyframe was made from, in raw pixel coordinates). Map units per metre: constant when the map
+  // keeps its scale. Unset with fewer than minSamples points that have a measured depth.
+  std::optional<double> lastKeyFrameDepthScale(const cv::Mat& depthMetres, int minSamples = 20) const;
 
   const Map& map() const { return *map_; }
   const Tracking& tracking() const { return *tracking_; }

@@ -114,6 +114,7 @@ class Tracking {
   // ComputeSceneMedianDepth; -1 before the first). In map units: for monocular a trace of the map's
   // scale over time that needs no ground truth (the scene's depth changes slowly in most sequences).
   double lastKeyFrameMedianDepth() const { return lastKeyFrameMedianDepth_; }
+  const KeyFrame* lastKeyFrame() const { return lastKeyFrame_; }
 
   std::uint64_t resets() const { return resets_; }
   // Keyframes taken out again by restore() (made during an attempt that the caller threw away).

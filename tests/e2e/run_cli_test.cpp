@@ -122,6 +122,49 @@ TEST_F(RunCli, StatsRecordTheMedianDepthOfEveryKeyFrame) {
   }
 }
 
+TEST(RunCliDepthCheck, MonocularScaleAgainstMeasuredDepthAgreesWithTheSim3Scale) {
+  // a monocular drive rendered in the TUM layout (so it has depth): every keyframe's map units per
+  // metre from the measured depth, and that scale agrees with the Sim3 alignment's (1 / scale)
+  TempDir dir;
+  const fs::path seq = dir.path() / "street";
+  auto s = runCli("synth street-turns --layout tum --out '" + seq.string() +
+                  "' --frames 60 --size 620x188 --rate 0.05 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  const fs::path out = dir.path() / "run";
+  auto r = runCli("run --dataset '" + seq.string() + "' --settings '" + (seq / "settings.yaml").string() +
+                  "' --out '" + out.string() + "' --mode mono --interp off --sequential --quiet --depth-check");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("depth check: "), std::string::npos) << r.output;
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  const auto& dc = j["depth_check"];
+  ASSERT_TRUE(dc.is_object()) << j.dump().substr(0, 500);
+  EXPECT_GE(dc["keyframes"].get<int>(), 10);
+  int perFrame = 0;
+  for (const auto& f : j["per_frame"])
+    if (f["keyframe_depth_scale"].is_number()) {
+      ++perFrame;
+      EXPECT_TRUE(f["keyframe"].get<bool>());
+    }
+  EXPECT_EQ(perFrame, dc["keyframes"].get<int>());
+  // measured: 0.052-0.059 map units per metre, largest / smallest 1.13
+  EXPECT_LT(dc["drift"].get<double>(), 1.3);
+  auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
+                  "' --align sim3 --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  const double sim3 = nlohmann::json::parse(e.output)["scale"].get<double>();  // measured 18.7
+  EXPECT_NEAR(dc["median_scale"].get<double>() * sim3, 1.0, 0.15) << "sim3 scale " << sim3;
+}
+
+TEST_F(RunCli, DepthCheckNeedsMonocularModeAndDepth) {
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + (out.path() / "x").string() + "' --sequential --quiet --depth-check");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("--depth-check"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out.path() / "x" / "stats.json"));
+}
+
 TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
   TempDir out;
   auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +

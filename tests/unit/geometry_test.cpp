@@ -78,6 +78,30 @@ TEST(PinholeCamera, UndistortInvertsDistortion) {
   EXPECT_NEAR(und[0].y, cam.fy * y + cam.cy, 0.05);
 }
 
+TEST(PinholeCamera, DistortPointIsTheInverseOfUndistortPoints) {
+  // TUM freiburg1's calibration (strong radial distortion), points over the whole image
+  PinholeCamera cam;
+  cam.fx = 517.3;
+  cam.fy = 516.5;
+  cam.cx = 318.6;
+  cam.cy = 255.3;
+  cam.dist = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+  std::vector<cv::Point2f> raw;
+  for (float v = 20; v < 480; v += 75)
+    for (float u = 20; u < 640; u += 100) raw.emplace_back(u, v);
+  const auto und = cam.undistortPoints(raw);
+  double largestShift = 0;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const Eigen::Vector2d back = cam.distortPoint({und[i].x, und[i].y});
+    EXPECT_NEAR(back.x(), raw[i].x, 0.02) << i;
+    EXPECT_NEAR(back.y(), raw[i].y, 0.02) << i;
+    largestShift = std::max(largestShift, std::hypot(double(und[i].x - raw[i].x), double(und[i].y - raw[i].y)));
+  }
+  EXPECT_GT(largestShift, 5.0);  // the test means something: distortion moves the corners
+  PinholeCamera none;
+  EXPECT_EQ(none.distortPoint({12.5, 7.25}), Eigen::Vector2d(12.5, 7.25));
+}
+
 #include "geometry/right_coordinate.hpp"
 
 TEST(RightCoordinate, NegativeValuesAreValidOnlyTheSentinelMeansNoDepth) {
