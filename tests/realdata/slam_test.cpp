@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "eval/ate.hpp"
 #include "io/dataset.hpp"
@@ -119,4 +120,30 @@ TEST(RealDataSlam, SevenScenesAtAFifteenthOfTheFrameRateAdaptiveTracksEveryFrame
   EXPECT_GE(adaptive.tracked, off.tracked);
   EXPECT_GT(adaptive.synthesizedFrames, 0u);
   EXPECT_LT(ateAdaptive, 0.08) << "adaptive ATE " << ateAdaptive << " m (off: " << ateOff << " m)";
+}
+
+TEST(RealDataSlam, SevenScenesMonocularAtStrideTwoKeepsItsScale) {
+  // ordinary handheld motion made twice as fast: the monocular map keeps its scale, measured two
+  // ways (README "Measured results", monocular scale): the Sim3 scale of 4-s windows (measured
+  // drift 1.13) and every keyframe's map units per metre against the measured depth (1.11)
+  fs::path d = test::sharedDataDir() / "7scenes-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  test::TempDir out;
+  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                        "' --out '" + out.path().string() +
+                        "' --mode mono --interp off --sequential --quiet --stride 2 --depth-check");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out.path() / "trajectory.txt").string() +
+                        "' --align sim3 --scale-windows 4 --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  auto j = nlohmann::json::parse(e.output);
+  ASSERT_TRUE(j["scale_drift"]["drift"].is_number()) << e.output;
+  const double windows = j["scale_drift"]["drift"].get<double>();
+  auto stats = nlohmann::json::parse(test::readText(out.path() / "stats.json"));
+  const double depth = stats["depth_check"]["drift"].get<double>();
+  std::printf("7scenes-a mono stride 2: window drift %.3f, keyframe depth drift %.3f, tracked %d\n", windows, depth,
+              stats["tracked"].get<int>());
+  EXPECT_LT(windows, 1.3);
+  EXPECT_LT(depth, 1.3);
+  EXPECT_GE(stats["tracked"].get<int>(), 225);  // measured 236/250
 }
