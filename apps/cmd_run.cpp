@@ -34,6 +34,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
+  app->add_option("--mono-guards", o->monoGuards,
+                  "yes|no: monocular scale guards (rotation-dominant keyframe pairs, keyframe spacing while "
+                  "rotating; default yes); no: ORB-SLAM2's rules exactly");
   app->add_flag("--depth-check", o->depthCheck,
                 "Monocular runs on a dataset with depth: compare each new keyframe's point depths with the "
                 "measured depth (its scale, map units per metre, in stats.json and the summary)");

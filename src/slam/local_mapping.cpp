@@ -35,7 +35,8 @@ Eigen::Matrix3d fundamental12(const KeyFrame& k1, const KeyFrame& k2) {
 
 }  // namespace
 
-LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded) : map_(map), rgbd_(rgbd), threaded_(threaded) {
+LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded, const MonocularTriangulationOptions& mono)
+    : map_(map), mono_(mono), rgbd_(rgbd), threaded_(threaded) {
   if (threaded_) thread_ = std::thread([this] { worker(); });
 }
 
@@ -234,17 +235,35 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
   const double mb = kf->rig->bf / cam.fx;
   const Matrix34d P1 = projectionMatrix(K, T1);
   int created = 0;
+  const bool guarded = !rgbd_ && mono_.enabled;
+  const double medianDepth1 = guarded ? kf->sceneMedianDepth() : -1.0;
+  const double cosRotationPair = std::cos(mono_.rotationPairMinParallaxDeg * M_PI / 180.0);
 
+  struct Candidate {
+    int i, j;
+    Eigen::Vector3d X;
+    double depth1;  // in kf
+  };
+  std::vector<Candidate> candidates;
   for (KeyFrame* kf2 : neighbours) {
     if (kf2->bad) continue;
     const Eigen::Vector3d Ow2 = kf2->cameraCenter();
     const double baseline = (Ow2 - Ow1).norm();
+    bool rotationPair = false;
     if (rgbd_) {
       if (baseline < mb) continue;
     } else {
       float median2 = kf2->sceneMedianDepth();
       if (median2 <= 0 || baseline / median2 < 0.01) continue;
+      const double ratio = baseline / median2;
+      if (guarded && ratio < mono_.rotationPairRatio) {
+        const Eigen::Matrix3d R12 = kf->T_cw.R * kf2->T_cw.R.transpose();
+        const double angle = std::acos(std::clamp((R12.trace() - 1.0) / 2.0, -1.0, 1.0));
+        rotationPair = angle > mono_.rotationDominance * ratio;
+      }
     }
+    const double cosMinParallax = rotationPair ? cosRotationPair : 0.9998;
+    candidates.clear();
     const SE3& T2 = kf2->T_cw;
     const Matrix34d P2 = projectionMatrix(K, T2);
     const Eigen::Matrix3d F12 = fundamental12(*kf, *kf2);
@@ -318,7 +337,10 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (stereo2) cosStereo2 = std::cos(2.0 * std::atan2(mb / 2.0, kf2->depth[j]));
       const double cosStereo = std::min(cosStereo1, cosStereo2);
       Eigen::Vector3d X;
-      if (cosRays < cosStereo && cosRays > 0 && (stereo1 || stereo2 || cosRays < 0.9998)) {
+      if (rotationPair && mono_.depthPriorForLowParallax && cosRays >= cosMinParallax && cosRays > 0 &&
+          medianDepth1 > 0) {
+        X = T1.inverse() * (xn1 * medianDepth1);  // too little parallax for a depth: the keyframe's median
+      } else if (cosRays < cosStereo && cosRays > 0 && (stereo1 || stereo2 || cosRays < cosMinParallax)) {
         X = triangulateLinear(P1, P2, {k1.pt.x, k1.pt.y}, {k2.pt.x, k2.pt.y});
         if (!X.allFinite()) continue;
       } else if (stereo1 && cosStereo1 < cosStereo2) {
@@ -344,11 +366,25 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       const float ratioDist = static_cast<float>(dist2 / dist1);
       const float ratioOctave = sc.scale[k1.octave] / sc.scale[k2.octave];
       if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
-      MapPoint* mp = map_.createMapPoint(X, kf);
-      mp->addObservation(kf, i);
-      mp->addObservation(kf2, j);
-      kf->addPoint(mp, i);
-      kf2->addPoint(mp, j);
+      candidates.push_back({i, j, X, X1.z()});
+    }
+    if (rotationPair && mono_.pairDepthConsistency > 0 && medianDepth1 > 0 && candidates.size() >= 5) {
+      std::vector<double> depths;
+      for (const Candidate& c : candidates) depths.push_back(c.depth1);
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      const double m = depths[depths.size() / 2];
+      if (m < medianDepth1 / mono_.pairDepthConsistency || m > medianDepth1 * mono_.pairDepthConsistency) {
+        std::lock_guard lock(statsMutex_);
+        stats_.pairsRejected++;
+        continue;
+      }
+    }
+    for (const Candidate& c : candidates) {
+      MapPoint* mp = map_.createMapPoint(c.X, kf);
+      mp->addObservation(kf, c.i);
+      mp->addObservation(kf2, c.j);
+      kf->addPoint(mp, c.i);
+      kf2->addPoint(mp, c.j);
       mp->computeDistinctiveDescriptor();
       mp->updateNormalAndDepth();
       recentPoints_.push_back(mp);

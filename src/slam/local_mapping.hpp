@@ -25,13 +25,40 @@ struct LocalMappingStats {
   std::uint64_t pointsCulled = 0;
   std::uint64_t pointsFused = 0;
   std::uint64_t keyFramesCulled = 0;
+  std::uint64_t pairsRejected = 0;  // monocular pairs whose points disagreed with the keyframe's depth
   std::uint64_t bundleAdjustments = 0;
   double totalMs = 0.0, bundleMs = 0.0;
 };
 
+// Monocular triangulation where the camera mostly rotates (README "Monocular scale"). Measured on
+// real handheld rotation (tum-fr1-rpy-a): with ORB-SLAM2's rules a keyframe pair whose baseline
+// is small against the depth yields mostly matches whose parallax is inflated by pose, rolling
+// shutter and keypoint errors (the ones that pass the 1.15-degree test), so its new points sit too
+// near (a median 0.83 of the keyframe's tracked points' scale), and keyframe after keyframe the
+// map collapses; and a pair of keyframes from parts of the map whose scales already disagree
+// triangulates points tens of times too near at once.
+struct MonocularTriangulationOptions {
+  bool enabled = true;  // false: ORB-SLAM2's rules exactly
+  // A pair is rotation-dominant when its baseline is below this fraction of the neighbour's median
+  // depth (ORB-SLAM2 skips pairs below 0.01 and triangulates the rest alike)...
+  double rotationPairRatio = 0.04;
+  // ... and the rotation between the two keyframes (radians) exceeds this many times that ratio
+  // (a driving camera's pairs, where the parallax comes from the translation, are left alone);
+  double rotationDominance = 2.0;
+  // ... and then a match is triangulated only with at least this parallax (ORB-SLAM2: 1.15 deg);
+  double rotationPairMinParallaxDeg = 3.0;
+  // ... and the other matches of such a pair (parallax above zero, every other check passed) become
+  // points at the keyframe's median depth along its ray, a depth that does not shrink the map,
+  // which bundle adjustment refines once later keyframes see them with parallax.
+  bool depthPriorForLowParallax = true;
+  // The points a rotation-dominant pair makes are all dropped when their median depth in the
+  // keyframe is more than this factor from the keyframe's median depth (0: no check).
+  double pairDepthConsistency = 3.0;
+};
+
 class LocalMapping {
  public:
-  LocalMapping(Map& map, bool rgbd, bool threaded);
+  LocalMapping(Map& map, bool rgbd, bool threaded, const MonocularTriangulationOptions& mono = {});
   ~LocalMapping();
   LocalMapping(const LocalMapping&) = delete;
   LocalMapping& operator=(const LocalMapping&) = delete;
@@ -61,6 +88,7 @@ class LocalMapping {
   void cullKeyFrames(KeyFrame* kf);
 
   Map& map_;
+  MonocularTriangulationOptions mono_;
   bool rgbd_;
   bool threaded_;
   mutable std::mutex queueMutex_;

@@ -102,6 +102,8 @@ RunSummary runSequence(const RunOptions& o) {
   const bool allowKeyframes = o.allowKeyframes.value_or(settings.interpolation.allowKeyframes);
   if (o.realtime && o.sequential)
     throw Error("--realtime: needs local mapping on its own thread (not --sequential)");
+  if (o.monoGuards != "yes" && o.monoGuards != "no")
+    throw Error("--mono-guards: expected yes or no, got '" + o.monoGuards + "'");
   if (o.fallback != "sturdy" && o.fallback != "orbslam2")
     throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
   std::error_code ec;
@@ -114,6 +116,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.sequential = o.sequential;
   so.seed = o.seed;
   so.syntheticKeyFrames = allowKeyframes;
+  so.monocularScaleGuards = o.monoGuards == "yes";
   if (o.fallback == "orbslam2") {
     so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
     so.referencePnP = false;
@@ -253,6 +256,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"wall_seconds", s.wallSeconds},
       {"fps", s.fps},
       {"fallback", o.fallback},
+      {"mono_guards", o.monoGuards == "yes"},
       {"realtime", o.realtime},
       {"interpolation",
        {{"policy", s.policy},
@@ -273,6 +277,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"points_culled", ms.pointsCulled},
         {"points_fused", ms.pointsFused},
         {"keyframes_culled", ms.keyFramesCulled},
+        {"pairs_rejected", ms.pairsRejected},
         {"bundle_adjustments", ms.bundleAdjustments},
         {"total_ms", ms.totalMs},
         {"bundle_ms", ms.bundleMs}}},

@@ -46,6 +46,9 @@ struct RunOptions {
   // depth at every new keyframe (System::lastKeyFrameDepthScale). The depth is read for this only;
   // tracking never sees it.
   bool depthCheck = false;
+  // Monocular scale guards (SystemOptions::monocularScaleGuards): "yes" (default) or "no"
+  // (ORB-SLAM2's keyframe and triangulation rules exactly)
+  std::string monoGuards = "yes";
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,

@@ -7,10 +7,21 @@
 
 namespace interpslam {
 
+namespace {
+
+MonocularTriangulationOptions monocularTriangulation(bool guards) {
+  MonocularTriangulationOptions o;
+  o.enabled = guards;
+  return o;
+}
+
+}  // namespace
+
 System::System(const Settings& settings, const SystemOptions& options)
     : options_(options),
       map_(std::make_unique<Map>()),
-      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential)) {
+      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential,
+                                             monocularTriangulation(options.monocularScaleGuards))) {
   TrackingOptions to;
   to.rgbd = options.rgbd;
   to.seed = options.seed;
@@ -18,6 +29,7 @@ System::System(const Settings& settings, const SystemOptions& options)
   to.referenceRetryRatio = options.referenceRetryRatio;
   to.referencePnP = options.referencePnP;
   to.relocalizeAtOnce = options.relocalizeAtOnce;
+  if (!options.monocularScaleGuards) to.monoRotationKeyFrameGap = 0;
   to.afterSynthesized = options.afterSynthesized.value_or(options.rgbd ? AfterSynthesized::Union : AfterSynthesized::LastReal);
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }

@@ -23,6 +23,9 @@ struct SystemOptions {
   bool relocalizeAtOnce = TrackingOptions{}.relocalizeAtOnce;
   // unset: Union for RGB-D, LastReal for monocular (see AfterSynthesized)
   std::optional<AfterSynthesized> afterSynthesized;
+  // Monocular scale guards (MonocularTriangulationOptions, TrackingOptions::monoRotationKeyFrameGap);
+  // false: ORB-SLAM2's rules exactly
+  bool monocularScaleGuards = true;
 };
 
 class System {

@@ -627,7 +627,14 @@ bool Tracking::needNewKeyFrame() const {
   double thRefRatio = options_.rgbd ? 0.75 : 0.9;
   if (nKFs < 2) thRefRatio = 0.4;
   const bool c1a = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(maxFrames_);
-  const bool c1b = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(minFrames_) && idle;
+  int minFrames = minFrames_;
+  if (!options_.rgbd && options_.monoRotationKeyFrameGap > minFrames && lastKeyFrame_ && current_.T_cw) {
+    std::shared_lock lock(map_.mutex());
+    const double median = lastKeyFrame_->sceneMedianDepth();
+    const double moved = (current_.T_cw->inverse().t - lastKeyFrame_->cameraCenter()).norm();
+    if (median > 0 && moved < options_.monoTranslationRatio * median) minFrames = options_.monoRotationKeyFrameGap;
+  }
+  const bool c1b = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(minFrames) && idle;
   const bool c1c = options_.rgbd && (matchesInliers_ < refMatches * 0.25 || needClose);
   const bool c2 = (matchesInliers_ < refMatches * thRefRatio || needClose) && matchesInliers_ > 15;
   if (!((c1a || c1b || c1c) && c2)) return false;

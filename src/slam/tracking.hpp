@@ -57,6 +57,13 @@ struct TrackingOptions {
   // a frame that fails the motion model and the reference keyframe is tried against the
   // relocalization candidates at once, not declared lost
   bool relocalizeAtOnce = true;
+  // Monocular: while the camera has moved less than monoTranslationRatio of the last keyframe's
+  // median depth since it, the next keyframe waits monoRotationKeyFrameGap real frames (0: never;
+  // ORB-SLAM2's minimum is 0 frames, but its busy mapper spaces keyframes in practice, and a
+  // sequential run would otherwise make nearly every frame of a turn a keyframe, each triangulating
+  // against the last with no baseline; README "Monocular scale").
+  int monoRotationKeyFrameGap = 3;
+  double monoTranslationRatio = 0.02;
 };
 
 // What happened to one frame.

@@ -165,6 +165,20 @@ TEST_F(RunCli, DepthCheckNeedsMonocularModeAndDepth) {
   EXPECT_FALSE(fs::exists(out.path() / "x" / "stats.json"));
 }
 
+TEST_F(RunCli, MonoGuardsTakesYesOrNo) {
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + (out.path() / "x").string() + "' --sequential --quiet --mono-guards maybe");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("--mono-guards"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out.path() / "x" / "stats.json"));
+  auto ok = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                   "' --out '" + out.path().string() + "' --sequential --quiet --max-frames 5 --mono-guards no");
+  ASSERT_EQ(ok.exitCode, 0) << ok.output;
+  EXPECT_FALSE(nlohmann::json::parse(readText(out / "stats.json"))["mono_guards"].get<bool>());
+}
+
 TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
   TempDir out;
   auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +

@@ -147,3 +147,41 @@ TEST(RealDataSlam, SevenScenesMonocularAtStrideTwoKeepsItsScale) {
   EXPECT_LT(depth, 1.3);
   EXPECT_GE(stats["tracked"].get<int>(), 225);  // measured 236/250
 }
+
+TEST(RealDataSlam, TumRpyMonocularScaleGuardsStopTheCollapse) {
+  // real handheld roll/pitch/yaw with little translation (README "Monocular scale"): with
+  // ORB-SLAM2's keyframe and triangulation rules the map collapses to a hundredth of its scale
+  // within seconds (measured: keyframe depth scale down to 0.004 map units per metre, 310/357
+  // tracked, ATE 0.044 m, 4-s window drift 3.4); with the guards it stays within a few times
+  // (measured min 0.16, 310/357 tracked, ATE 0.031 m, window drift 1.53)
+  fs::path d = test::sharedDataDir() / "tum-fr1-rpy-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  auto runWith = [&](const std::string& guards, const fs::path& out) {
+    auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                          "' --out '" + out.string() + "' --mode mono --interp off --sequential --quiet --depth-check" +
+                          " --mono-guards " + guards);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return nlohmann::json::parse(test::readText(out / "stats.json"));
+  };
+  test::TempDir dir;
+  auto with = runWith("yes", dir.path() / "yes");
+  auto without = runWith("no", dir.path() / "no");
+  const double minWith = with["depth_check"]["min_scale"].get<double>();
+  const double minWithout = without["depth_check"]["min_scale"].get<double>();
+  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (dir.path() / "yes" / "trajectory.txt").string() +
+                        "' --align sim3 --scale-windows 4 --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  auto j = nlohmann::json::parse(e.output);
+  const double windows = j["scale_drift"]["drift"].get<double>();
+  std::printf("tum-fr1-rpy-a mono: guards %d tracked, depth scale min %.3f, window drift %.2f, ATE %.4f; "
+              "without %d tracked, depth scale min %.4f\n",
+              with["tracked"].get<int>(), minWith, windows, j["rmse"].get<double>(), without["tracked"].get<int>(),
+              minWithout);
+  EXPECT_TRUE(with["mono_guards"].get<bool>());
+  EXPECT_FALSE(without["mono_guards"].get<bool>());
+  EXPECT_GE(with["tracked"].get<int>(), 300);
+  EXPECT_GT(minWith, 0.08);
+  EXPECT_GT(minWith, 10 * minWithout);
+  EXPECT_LT(windows, 2.5);
+  EXPECT_LT(j["rmse"].get<double>(), 0.042);  // without: 0.044 m
+}
