@@ -116,8 +116,10 @@ SE3 rpyPose(double s, double scale) {
   const Eigen::Vector3d a = scale * rpyAngles(s);
   // heading 0 faces the +z wall; slightly looking down
   const Eigen::Matrix3d R = orientation(a.z(), -0.10 + a.y(), a.x());
-  Eigen::Vector3d c(wave(s, 0.025, 90, 0.3) + wave(s, 0.009, 40, 1.1), -1.45 + wave(s, 0.015, 72, 0.8),
-                    wave(s, 0.022, 120, 1.0) + wave(s, 0.009, 45, 2.0));
+  // the centre drifts over 8-20 cm per axis at about 2.5 mm/frame, as fr1_rpy's first 12 s
+  // (ranges 9 / 15 / 21 cm, 6 cm/s): enough baseline for a monocular start
+  Eigen::Vector3d c(wave(s, 0.04, 360, 0.3) + wave(s, 0.008, 40, 1.1), -1.45 + wave(s, 0.06, 180, 0.8),
+                    wave(s, 0.09, 360, 1.0) + wave(s, 0.008, 45, 2.0));
   return {R, c};
 }
 

@@ -20,8 +20,9 @@
 //                 20-180 frames, the fast ones in bursts that move from roll to pitch to yaw) around
 //                 a heading facing the furniture of the +z wall; amplitudes about 24 degrees (roll,
 //                 pitch) and 35 degrees (yaw), scaled so that the PEAK rotation between frames is
-//                 `rate` (default 0.105, median then ~0.034 rad/frame); the centre wanders +-3 cm
-//                 (~2 mm/frame, 0.06 m/s). 30 Hz, 640x480, 360 frames (the script repeats exactly).
+//                 `rate` (default 0.105, median then ~0.034 rad/frame); the centre drifts over
+//                 8-20 cm per axis (~2.5 mm/frame, like fr1_rpy's 0.06 m/s). 30 Hz, 640x480, 360
+//                 frames (the script repeats exactly).
 //
 // World frame (all scenes): y down, x/z horizontal; the street path starts at the origin with the
 // identity pose (like KITTI poses). The path does not depend on the seed (the seed picks the

@@ -396,13 +396,22 @@ TEST(SynthScenario, RpyRotatesFastAboutAllThreeAxes) {
     EXPECT_LT(std::abs(pitch[i] + 0.1), 0.55) << i;
     EXPECT_LT(std::abs(roll[i]), 0.55) << i;
   }
-  // little translation: ~2 mm/frame (fr1_rpy: 0.06 m/s), the centre stays within a few cm
+  // little translation: ~2.5 mm/frame (fr1_rpy: 0.06 m/s), the centre drifts over 8-20 cm per
+  // axis (fr1_rpy's first 12 s: 9 / 15 / 21 cm) and stays within 15 cm of its mean
   const double path = pathLength(sc);
   EXPECT_GT(path / (sc.frames() - 1), 0.001);
   EXPECT_LT(path / (sc.frames() - 1), 0.0035);
   EXPECT_LT(path, 1.5);
-  for (int i = 0; i < sc.frames(); ++i)
-    EXPECT_LT((sc.poseAt(i).t - Eigen::Vector3d(0, -1.45, 0)).norm(), 0.1) << i;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (int i = 0; i < sc.frames(); ++i) {
+    EXPECT_LT((sc.poseAt(i).t - Eigen::Vector3d(0, -1.45, 0)).norm(), 0.15) << i;
+    lo = lo.cwiseMin(sc.poseAt(i).t);
+    hi = hi.cwiseMax(sc.poseAt(i).t);
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(hi(k) - lo(k), 0.07) << "axis " << k;
+    EXPECT_LT(hi(k) - lo(k), 0.25) << "axis " << k;
+  }
   // the script repeats exactly after 360 frames
   for (double s : {0.0, 17.5, 200.0}) expectSamePose(sc.poseAt(s + 360), sc.poseAt(s), 1e-9);
 }
