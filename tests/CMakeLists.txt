@@ -23,8 +23,10 @@ foreach(label unit e2e realdata)
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE interpslam_test_support GTest::gtest_main)
     add_dependencies(${target} interpslam_cli)
+    # a per-test limit: a deadlock (e.g. in a mapping thread) fails its test instead of hanging CI;
+    # the longest test takes 2-4 minutes under ctest -j2
     gtest_discover_tests(${target}
-      PROPERTIES LABELS ${label}
+      PROPERTIES LABELS ${label} TIMEOUT 900
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()

@@ -68,14 +68,17 @@ TEST(RealDataSlam, SevenScenesRgbdTracksEveryFrame) {
 }
 
 TEST(RealDataSlam, SevenScenesMonocularInitializesAndTracks) {
+  // sequential: a threaded monocular run depends on timing and could flake under ctest -j2
   fs::path d = test::sharedDataDir() / "7scenes-a";
   if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
-  Result r = runOn(d, /*rgbd=*/false, /*sequential=*/false);
+  Result r = runOn(d, /*rgbd=*/false, /*sequential=*/true);
   ASSERT_TRUE(r.first.has_value());
   EXPECT_LE(*r.first, 60u);
   EXPECT_GE(r.tracked, 0.85 * r.frames);
   AteResult ate = computeAte(r.groundTruth, r.keyFrames, AlignMode::Sim3);
   EXPECT_LT(ate.stats.rmse, 0.040) << "keyframe ATE rmse " << ate.stats.rmse << " m (ORB-SLAM2: 0.035 m)";
+  std::printf("7scenes-a mono: initialized at frame %zu, %zu/%zu tracked, keyframe ATE %.4f m (%zu keyframes)\n",
+              *r.first, r.tracked, r.frames, ate.stats.rmse, r.keyFrames.size());
 }
 
 TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
