@@ -296,11 +296,22 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
   if (scaleDrift) {
     const ScaleDriftResult& d = *scaleDrift;
     double s0 = d.minScale.value_or(1.0), s1 = d.maxScale.value_or(1.0);
-    const double pad = std::max(0.05 * (s1 - s0), 0.02 * std::max(std::abs(s1), 1e-9));
-    s0 -= pad;
-    s1 += pad;
+    // a logarithmic axis where the scales span more than a factor 4 (a collapsing monocular map),
+    // else a linear one that starts at zero or above
+    const bool logAxis = s0 > 0 && s1 / s0 > 4.0;
+    if (logAxis) {
+      s0 /= 1.1;
+      s1 *= 1.1;
+    } else {
+      const double pad = std::max(0.05 * (s1 - s0), 0.02 * std::max(std::abs(s1), 1e-9));
+      s0 = std::max(0.0, s0 - pad);
+      s1 += pad;
+    }
+    auto axis = [&](double v) { return logAxis ? std::log(v) : v; };
     auto sx = [&](double ts) { return left + std::clamp((ts - tmin) / tspan, 0.0, 1.0) * ew; };
-    auto sy = [&](double s) { return scaleTop + scaleH - (s - s0) / (s1 - s0) * scaleH; };
+    auto sy = [&](double s) {
+      return scaleTop + scaleH - (axis(std::max(s, 1e-12)) - axis(s0)) / (axis(s1) - axis(s0)) * scaleH;
+    };
     o << "<rect x=\"" << left << "\" y=\"" << scaleTop << "\" width=\"" << ew << "\" height=\"" << scaleH
       << "\" fill=\"none\" stroke=\"#888\"/>\n";
     o << "<g id=\"scale\" fill=\"none\" stroke=\"#2ca02c\" stroke-width=\"1.5\">\n";
@@ -322,8 +333,11 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
     o << "<text x=\"" << left - 5 << "\" y=\"" << scaleTop + scaleH << "\" text-anchor=\"end\">"
       << fmt("%.4g", s0) << "</text>\n";
     o << "<text x=\"" << left + ew + 5 << "\" y=\"" << scaleTop + scaleH / 2 << "\">scale</text>\n";
+    if (logAxis)
+      o << "<text id=\"scale_log_axis\" x=\"" << left + ew + 5 << "\" y=\"" << scaleTop + scaleH / 2 + 15
+        << "\">(log)</text>\n";
     if (d.medianScale)
-      o << "<text x=\"" << left + ew + 5 << "\" y=\"" << sy(*d.medianScale) + 15 << "\" fill=\"#555\">median "
+      o << "<text x=\"" << left + ew - 5 << "\" y=\"" << sy(*d.medianScale) - 4 << "\" text-anchor=\"end\" fill=\"#555\">median "
         << fmt("%.4g", *d.medianScale) << "</text>\n";
   }
   o << "</svg>\n";

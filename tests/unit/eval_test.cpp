@@ -813,6 +813,15 @@ TEST(Report, ScaleDriftInTableJsonAndSvg) {
   EXPECT_NE(svg.find(">scale</text>"), std::string::npos);
   EXPECT_NE(svg.find("id=\"error\""), std::string::npos);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
+  // scales within a factor 4 (here 2.33): a linear axis; a collapsing map's spread: a log axis
+  EXPECT_EQ(svg.find("id=\"scale_log_axis\""), std::string::npos);
+  ScaleDriftResult wide = *rep.scaleDrift;
+  wide.windows[4].scale = 60.0;
+  wide.maxScale = 60.0;
+  wide.drift = 50.0;
+  const std::string logSvg = svgPlot(gt, rep.ate, "", wide);
+  EXPECT_NE(logSvg.find("id=\"scale_log_axis\""), std::string::npos);
+  EXPECT_EQ(logSvg.find("nan"), std::string::npos);
 
   // Fewer than two usable windows: said in the table, null in JSON.
   rep.scaleDrift = computeScaleDrift(gt, est, rep.ate.matches, 100.0);
