@@ -155,24 +155,8 @@ TEST(RunCliDepthCheck, MonocularScaleAgainstMeasuredDepthAgreesWithTheSim3Scale)
   EXPECT_NEAR(dc["median_scale"].get<double>() * sim3, 1.0, 0.15) << "sim3 scale " << sim3;
 }
 
-TEST_F(RunCli, DepthCheckNeedsMonocularModeAndDepth) {
+TEST_F(RunCli, MonoGuardsNoIsRecorded) {
   TempDir out;
-  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
-                  "' --out '" + (out.path() / "x").string() + "' --sequential --quiet --depth-check");
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_EQ(lines(r.output), 1) << r.output;
-  EXPECT_NE(r.output.find("--depth-check"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out.path() / "x" / "stats.json"));
-}
-
-TEST_F(RunCli, MonoGuardsTakesYesOrNo) {
-  TempDir out;
-  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
-                  "' --out '" + (out.path() / "x").string() + "' --sequential --quiet --mono-guards maybe");
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_EQ(lines(r.output), 1) << r.output;
-  EXPECT_NE(r.output.find("--mono-guards"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out.path() / "x" / "stats.json"));
   auto ok = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
                    "' --out '" + out.path().string() + "' --sequential --quiet --max-frames 5 --mono-guards no");
   ASSERT_EQ(ok.exitCode, 0) << ok.output;
@@ -256,6 +240,10 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --fallback bogus" + o, "--fallback"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "'" + o + " --fallback", "--fallback"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --realtime" + o, "--realtime"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --depth-check" + o,
+       "--depth-check"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --mono-guards maybe" + o,
+       "--mono-guards"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
@@ -263,6 +251,7 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
     EXPECT_EQ(lines(r.output), 1) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(fs::exists(out / "trajectory.txt")) << c.args;
+    EXPECT_FALSE(fs::exists(out / "stats.json")) << c.args;
   }
 }
 
