@@ -110,8 +110,6 @@ std::string xmlEscape(const std::string& s) {
 
 }  // namespace
 
-std::string ateSummaryJson(const AteResult& ate) { return ateJson(ate).dump(); }
-
 std::string ateSummaryJson(const AteResult& ate, const std::optional<ScaleDriftResult>& scaleDrift) {
   json j = ateJson(ate);
   if (scaleDrift) j["scale_drift"] = scaleDriftJson(*scaleDrift);

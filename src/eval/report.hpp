@@ -27,10 +27,9 @@ struct EvalReport {
 
 // Multi-line human-readable table (ATE, and RPE / KITTI / scale per window when present).
 std::string formatTable(const EvalReport& report);
-// One-line JSON object with exactly the keys rmse, mean, median, std, min, max, pairs, scale.
-std::string ateSummaryJson(const AteResult& ate);
-// The same object with "scale_drift" added when scaleDrift is set (else byte-identical to the above).
-std::string ateSummaryJson(const AteResult& ate, const std::optional<ScaleDriftResult>& scaleDrift);
+// One-line JSON object with exactly the keys rmse, mean, median, std, min, max, pairs, scale, and
+// "scale_drift" added when scaleDrift is set.
+std::string ateSummaryJson(const AteResult& ate, const std::optional<ScaleDriftResult>& scaleDrift = std::nullopt);
 // Pretty-printed JSON of the whole report ("ate", and "rpe" / "kitti" / "scale_drift" when present).
 std::string reportJson(const EvalReport& report);
 void writeReportJson(const std::filesystem::path& path, const EvalReport& report);  // atomic
