@@ -7,6 +7,7 @@
 
 #include "features/descriptor_distance.hpp"
 #include "features/orb_matcher.hpp"
+#include "geometry/se3.hpp"
 #include "geometry/triangulation.hpp"
 #include "slam/map_bundle.hpp"
 
@@ -257,8 +258,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (median2 <= 0 || baseline / median2 < 0.01) continue;
       const double ratio = baseline / median2;
       if (guarded && ratio < mono_.rotationPairRatio) {
-        const Eigen::Matrix3d R12 = kf->T_cw.R * kf2->T_cw.R.transpose();
-        const double angle = std::acos(std::clamp((R12.trace() - 1.0) / 2.0, -1.0, 1.0));
+        const double angle = rotationAngle(kf->T_cw.R * kf2->T_cw.R.transpose());
         rotationPair = angle > mono_.rotationDominance * ratio;
       }
     }
