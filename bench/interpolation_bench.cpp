@@ -84,8 +84,32 @@ void BM_Flow(benchmark::State& state) {
   state.counters["compose_ms"] = sum.compose / n;
 }
 
+// The three synthesized frames (t = 1/4, 1/2, 3/4) adaptive makes between one real pair in a burst:
+// arg reuse 1 passes one pairKey, so the flows are estimated once and warped three times.
+void BM_FlowThreeBetweenOnePair(benchmark::State& state) {
+  InterpolationInput in = inputFor(state);
+  FlowInterpolator flow;
+  flow.interpolate(in);  // warm-up: buffers
+  std::uint64_t key = 1;
+  for (auto _ : state) {
+    in.pairKey = state.range(3) ? ++key : 0;
+    for (double t : {0.25, 0.5, 0.75}) {
+      in.t = t;
+      benchmark::DoNotOptimize(flow.interpolate(in));
+    }
+  }
+  state.counters["s_per_synthesized"] =
+      benchmark::Counter(3.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
+BENCHMARK(BM_FlowThreeBetweenOnePair)
+    ->ArgNames({"frame", "depth", "hint", "reuse"})
+    ->Args({50, 1, 1, 0})
+    ->Args({50, 1, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Blend)->ArgNames({"frame", "depth", "hint", "unused"})->Args({50, 0, 0, 0})->Args({50, 1, 0, 0})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Flow)

@@ -242,10 +242,16 @@ std::optional<Eigen::Matrix3d> FlowInterpolator::priorHomography(const Interpola
 }
 
 void FlowInterpolator::estimateFlows(const InterpolationInput& in, cv::Mat& f01, cv::Mat& f10) {
+  flowsKey_ = 0;  // the prior is recomputed: what interpolate() kept is no longer its pair's
   toGrey(in.image0, grey0_);
   toGrey(in.image1, grey1_);
   const std::optional<Eigen::Matrix3d> prior = priorHomography(in);
+  // DIS takes a flow matrix of the right size as its initial estimate: each call gets an empty one,
+  // so that the flows depend on this pair alone (not on the previous call's flow, nor on the other
+  // direction's)
   if (!prior) {
+    f01.release();
+    f10.release();
     dis_->calc(grey0_, grey1_, f01);
     dis_->calc(grey1_, grey0_, f10);
     return;
@@ -255,10 +261,12 @@ void FlowInterpolator::estimateFlows(const InterpolationInput& in, cv::Mat& f01,
   const Eigen::Matrix3d Hinv = H.inverse();
   // warped(x) = grey1(H x): image1 seen from view 0; the residual flow is then composed with H
   cv::warpPerspective(grey1_, warped_, toCv(H), size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  residual_.release();
   dis_->calc(grey0_, warped_, residual_);
   composeWithHomography(residual_, H, f01);
   cv::warpPerspective(grey0_, warped_, toCv(Hinv), size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                       cv::BORDER_REPLICATE);
+  residual_.release();
   dis_->calc(grey1_, warped_, residual_);
   composeWithHomography(residual_, Hinv, f10);
 }
@@ -279,10 +287,15 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
     return std::chrono::duration<double, std::milli>(b - a).count();
   };
   const auto tStart = Clock::now();
-  estimateFlows(in, f01_, f10_);
+  const bool reuse = in.pairKey != 0 && in.pairKey == flowsKey_ && f01_.size() == in.image0.size();
+  if (!reuse) {
+    flowsKey_ = 0;
+    estimateFlows(in, f01_, f10_);
+    consistencyError(f01_, f10_, err0_);
+    consistencyError(f10_, f01_, err1_);
+    flowsKey_ = in.pairKey;
+  }
   const auto tFlow = Clock::now();
-  consistencyError(f01_, f10_, err0_);
-  consistencyError(f10_, f01_, err1_);
   // where each pixel is at time t: along the flow (G = F), or, for a rotation hint, along the
   // fractional rotation plus the fraction of the residual (options().rotationMidpoint)
   const bool rotational = options_.rotationMidpoint && priorIsRotation_;
@@ -439,8 +452,8 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
     }
   });
   const auto tEnd = Clock::now();
-  timings_ = {ms(tStart, tFlow), ms(tFlow, tSplat), ms(tSplat, tDecide), ms(tDecide, tFill), ms(tFill, tEnd),
-              ms(tStart, tEnd)};
+  timings_ = {reuse ? 0.0 : ms(tStart, tFlow), ms(tFlow, tSplat), ms(tSplat, tDecide), ms(tDecide, tFill), ms(tFill, tEnd),
+              ms(tStart, tEnd), reuse};
   return out;
 }
 

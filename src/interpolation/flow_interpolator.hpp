@@ -70,12 +70,13 @@ Eigen::Matrix3d rotationHomography(const PinholeCamera& camera, const Eigen::Mat
 
 // Milliseconds spent in the steps of the last interpolate() call.
 struct FlowTimings {
-  double flow = 0;     // grey conversion, pre-alignment, DIS both ways
-  double splat = 0;    // forward-backward check and the two splats
+  double flow = 0;     // grey conversion, pre-alignment, DIS both ways, consistency (0 when reused)
+  double splat = 0;    // the two splats
   double decide = 0;   // per-pixel visibility and sample positions
   double fill = 0;     // hole filling (nearest covered pixel)
   double compose = 0;  // bilinear sampling, blending, depth
   double total = 0;
+  bool reused = false; // the pair's flows were reused (InterpolationInput::pairKey)
 };
 
 class FlowInterpolator : public Interpolator {
@@ -105,6 +106,7 @@ class FlowInterpolator : public Interpolator {
   FlowTimings timings_;
   cv::Mat g01_, g10_;             // effective flows at time t (rotationMidpoint)
   bool priorIsRotation_ = false;  // the last prior was the rotation hint alone (no shift correction)
+  std::uint64_t flowsKey_ = 0;    // pairKey of the pair whose flows f01_, f10_, err0_, err1_ hold (0: none)
 };
 
 }  // namespace interpslam

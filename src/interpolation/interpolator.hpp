@@ -3,6 +3,7 @@
 // t in (0, 1) in, one image (+ depth) out. Implementations: `blend` (cross-fade, the ablation
 // baseline), `flow` (dense optical flow both ways, the embedded default) and `sepconv` (the
 // adaptive separable convolution network of the paper).
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,11 @@ struct InterpolationInput {
   // (homography K R K^-1) before its own motion estimation.
   const PinholeCamera* camera = nullptr;
   std::optional<Eigen::Matrix3d> R_10;
+  // Nonzero: the caller promises that every call with this key passes the same images, depths,
+  // camera and hint, only another t (the synthesized frames between one real pair), so an
+  // interpolator may reuse the motion it estimated for the pair (flow: the flows both ways and
+  // their consistency; the output is identical to computing them again). 0: nothing is reused.
+  std::uint64_t pairKey = 0;
 };
 
 struct InterpolationOutput {

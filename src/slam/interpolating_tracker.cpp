@@ -37,6 +37,7 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
   }
   if (motion) tracking.setVelocity(fractionOf(*motion, 1.0 / (n + 1)));
   ++report.attempts;
+  const std::uint64_t pairKey = ++pairKeys_;  // one pair and hint for every synthesized frame below
   for (int j = 1; j <= n; ++j) {
     const double t = static_cast<double>(j) / (n + 1);
     InterpolationInput in;
@@ -49,6 +50,7 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
     in.t = t;
     in.camera = &camera_;
     if (motion && (hint || imageRotation_)) in.R_10 = motion->R;
+    in.pairKey = pairKey;
     auto t0 = std::chrono::steady_clock::now();
     InterpolationOutput out = interpolator_->interpolate(in);
     report.interpolationMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -83,6 +83,7 @@ class InterpolatingTracker {
   int lastInliers_ = 0;
   // rotation between the previous and the current real image measured from the images (retries)
   bool imageRotationTried_ = false;
+  std::uint64_t pairKeys_ = 0;  // InterpolationInput::pairKey of the last attempt
   std::optional<Eigen::Matrix3d> imageRotation_;
 };
 

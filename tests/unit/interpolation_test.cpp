@@ -386,6 +386,48 @@ TEST(Interpolation, IntermediateTimesAreOrdered) {
   EXPECT_LT(std::abs(p11 - p33), 3.0) << "t = 0.25 and 0.75 should be about equally good";
 }
 
+TEST(Interpolation, FlowsOfAPairAreReusedWithTheSameOutput) {
+  // the synthesized frames between one real pair share its flows (pairKey): each output is the
+  // one computed from scratch, bit for bit, and only the first call estimates the flows
+  const Scenario& sc = spin();
+  for (bool depth : {false, true})
+    for (bool hint : {false, true}) {
+      const Triple tr = renderTriple(sc, kFastFrame);
+      InterpolationInput in = inputOf(tr, 0.25, true, depth);
+      if (hint) {
+        in.camera = &sc.camera();
+        in.R_10 = relativeRotation(sc, kFastFrame, kFastFrame + 1);
+      }
+      FlowInterpolator fresh, cached;
+      for (double t : {0.25, 0.5, 0.75}) {
+        in.t = t;
+        in.pairKey = 0;
+        const InterpolationOutput a = fresh.interpolate(in);
+        EXPECT_FALSE(fresh.lastTimings().reused);
+        in.pairKey = 7;
+        const InterpolationOutput b = cached.interpolate(in);
+        EXPECT_EQ(cached.lastTimings().reused, t != 0.25) << "t " << t;
+        EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0.0) << "depth " << depth << " hint " << hint << " t " << t;
+        if (depth) {
+          EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
+        }
+      }
+      // another key (the next pair) estimates again
+      in.pairKey = 8;
+      const Triple next = renderTriple(sc, kFastFrame + 1);
+      in.image0 = next.a.colour;
+      in.image1 = next.b.colour;
+      if (depth) {
+        in.depth0 = next.a.depth;
+        in.depth1 = next.b.depth;
+      }
+      const cv::Mat b = cached.interpolate(in).image.clone();
+      EXPECT_FALSE(cached.lastTimings().reused);
+      in.pairKey = 0;
+      EXPECT_EQ(cv::norm(fresh.interpolate(in).image, b, cv::NORM_INF), 0.0);
+    }
+}
+
 TEST(Interpolation, OrbMatchesThroughTheMidpointExceedDirectMatches) {
   // the paper's Fig. 4: at a fast turn A->MID and MID->B each match more than A->B (real frames
   // with motion blur and noise, as a camera turning at 0.10 rad/frame sees them)
