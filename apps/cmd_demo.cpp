@@ -40,6 +40,9 @@ struct DemoOptions {
   double rate = 0.0;    // 0: the scenario's default
   int blur = -1;        // -1: the scenario's demo default
   double noise = -1.0;  // -1: the scenario's demo default
+  double exposure = 0.5;
+  int burstFrames = 0, burstOnset = 40, burstRamp = 0;  // spin's sustained bursts
+  std::string texture = "colourful";
   bool threaded = false;
   std::string allowKeyframes;  // yes|no; empty: the settings' default
   std::string fallback = "sturdy";
@@ -137,6 +140,11 @@ int runDemo(const DemoOptions& o) {
     so.rate = o.rate;
     so.noiseSigma = o.noise >= 0 ? o.noise : kind == ScenarioKind::Spin ? 2.0 : 1.0;
     so.blurSamples = o.blur >= 1 ? o.blur : kind == ScenarioKind::Spin ? 5 : street ? 1 : 3;
+    so.exposure = o.exposure;
+    so.burstFrames = o.burstFrames;
+    so.burstOnset = o.burstOnset;
+    so.burstRamp = o.burstRamp;
+    so.texture = parseRoomTexture(o.texture);
     Scenario scenario(kind, so);
     if (scenario.frames() < 30)
       throw Error("--start: leaves " + std::to_string(scenario.frames()) + " frames, the demo needs at least 30");
@@ -311,6 +319,15 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--start", o->start, "Begin this many frames into the scenario's script (default 0)");
   app->add_option("--blur", o->blur, "Motion blur samples (default 3 for pioneer and rpy, 5 for spin; 1: sharp)");
   app->add_option("--noise", o->noise, "Image noise sigma, grey levels (default 1 for pioneer and rpy, 2 for spin)");
+  app->add_option("--exposure", o->exposure, "Exposure for --blur, in frame intervals, 0..1 (default 0.5)");
+  app->add_option("--burst-frames", o->burstFrames,
+                  "spin: sustained bursts of this many frames at --rate instead of the scripted ones (0: scripted)");
+  app->add_option("--burst-onset", o->burstOnset, "spin with --burst-frames: slow frames before each burst (default 40)");
+  app->add_option("--texture", o->texture,
+                  "room scenarios: colourful (dense saturated shapes, the default) or plain (painted walls, faint "
+                  "shading, sparse shapes)");
+  app->add_option("--burst-ramp", o->burstRamp,
+                  "spin with --burst-frames: frames over which each burst's rate ramps up (default 0: sudden)");
   app->add_flag("--threaded", o->threaded,
                 "Local mapping in its own thread (real-time behaviour; runs then vary) instead of inline");
   app->add_option("--allow-keyframes", o->allowKeyframes,

@@ -24,6 +24,8 @@ struct SynthArgs {
   int blur = 1;
   double exposure = 0.5;
   double start = 0.0;
+  int burstFrames = 0, burstOnset = 40, burstRamp = 0;
+  std::string texture = "colourful";
   std::string layout;
   bool quiet = false;
 };
@@ -62,6 +64,10 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   o.exposure = a.exposure;
   if (!(a.start >= 0)) throw Error("--start must be >= 0 frames into the script, got " + std::to_string(a.start));
   o.start = a.start;
+  o.burstFrames = a.burstFrames;
+  o.burstOnset = a.burstOnset;
+  o.burstRamp = a.burstRamp;
+  o.texture = parseRoomTexture(a.texture);
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
   Scenario scenario(kind, o);
@@ -105,6 +111,16 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--exposure", args->exposure, "exposure for --blur, in frame intervals, 0..1 (default 0.5)");
   app->add_option("--start", args->start,
                   "begin this many frames into the scenario's script (default 0), e.g. 100 for spin's ramped onset");
+  app->add_option("--burst-frames", args->burstFrames,
+                  "spin: sustained bursts of this many frames at --rate (sudden onset), each after --burst-onset slow "
+                  "frames and followed by 40 frames at 0.3 x --rate; default frames: two bursts (0: spin's scripted "
+                  "bursts)");
+  app->add_option("--burst-onset", args->burstOnset, "with --burst-frames: slow frames before each burst (default 40)");
+  app->add_option("--texture", args->texture,
+                  "room scenarios: colourful (dense saturated shapes, the default) or plain (painted walls, faint "
+                  "shading, sparse shapes)");
+  app->add_option("--burst-ramp", args->burstRamp,
+                  "with --burst-frames: frames over which each burst's rate ramps up (default 0: a sudden onset)");
   app->add_option("--layout", args->layout, "tum | kitti (default: tum for room scenarios, kitti for street-turns)");
   app->add_flag("--quiet", args->quiet, "no progress line");
   cmds.push_back({app, [args, app] { return runSynth(*args, *app); }});

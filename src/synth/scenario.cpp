@@ -54,6 +54,18 @@ PlanarMotion spinScript(double r) {
   return PlanarMotion(std::move(segs), Eigen::Vector2d::Zero(), 0.0, true);
 }
 
+// Sustained bursts: slow, a long burst at r (sudden or ramped onset, sudden stop into 0.3 r), 0.3 r,
+// then a sudden stop; one period of this repeats.
+PlanarMotion sustainedSpinScript(double r, int burst, int onset, int ramp) {
+  const double w = 0.01, after = 0.3 * r;
+  std::vector<MotionSegment> segs;
+  if (onset > 0) segs.push_back({static_cast<double>(onset), w, w, 0, 0});
+  if (ramp > 0) segs.push_back({static_cast<double>(ramp), w, r, 0, 0});
+  segs.push_back({static_cast<double>(burst), r, r, 0, 0});
+  segs.push_back({40, after, after, 0, 0});
+  return PlanarMotion(std::move(segs), Eigen::Vector2d::Zero(), 0.0, true);
+}
+
 PlanarMotion pioneerScript(double r) {
   const double side = 1.2, speed = 0.015;
   std::vector<MotionSegment> segs;
@@ -188,6 +200,16 @@ ScenarioKind parseScenarioKind(const std::string& name) {
 
 std::string scenarioName(ScenarioKind kind) { return scenarioNames()[static_cast<int>(kind)]; }
 
+TextureStyle parseRoomTexture(const std::string& name) {
+  if (name == "colourful") return TextureStyle::Colourful;
+  if (name == "plain") return TextureStyle::Plain;
+  throw Error("--texture: unknown texture '" + name + "' (expected colourful or plain)");
+}
+
+std::string roomTextureName(TextureStyle style) {
+  return style == TextureStyle::Plain ? "plain" : style == TextureStyle::Muted ? "muted" : "colourful";
+}
+
 Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(kind), options_(options) {
   ScenarioOptions& o = options_;
   requireOption(o.frames == 0 || o.frames >= 2, "--frames", "must be at least 2 (got " + std::to_string(o.frames) + ")");
@@ -205,6 +227,20 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
                 "must be in 0..1 frame intervals");
   requireOption(std::isfinite(o.start) && o.start >= 0 && o.start <= 1000000, "--start",
                 "must be a script position of 0 or more frames");
+  requireOption(o.burstFrames >= 0 && o.burstFrames <= 100000, "--burst-frames",
+                "must be in 0..100000 frames (got " + std::to_string(o.burstFrames) + ")");
+  requireOption(o.burstOnset >= 0 && o.burstOnset <= 100000, "--burst-onset",
+                "must be in 0..100000 frames (got " + std::to_string(o.burstOnset) + ")");
+  requireOption(o.burstRamp >= 0 && o.burstRamp <= 100000, "--burst-ramp",
+                "must be in 0..100000 frames (got " + std::to_string(o.burstRamp) + ")");
+  requireOption(o.texture == TextureStyle::Colourful || o.texture == TextureStyle::Plain, "--texture",
+                "expected colourful or plain");
+  requireOption(o.texture == TextureStyle::Colourful || kind != ScenarioKind::StreetTurns, "--texture",
+                "applies to the room scenarios only");
+  const bool sustained = o.burstFrames > 0;
+  requireOption(!sustained || kind == ScenarioKind::Spin, "--burst-frames", "applies to the spin scenario only");
+  requireOption(sustained || (o.burstOnset == 40 && o.burstRamp == 0), o.burstRamp ? "--burst-ramp" : "--burst-onset",
+                "needs --burst-frames (sustained bursts of the spin scenario)");
 
   const bool street = kind == ScenarioKind::StreetTurns;
   if (o.width == 0) {
@@ -223,7 +259,7 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   switch (kind) {
     case ScenarioKind::SlowPan: scriptFrames_ = 300; break;
     case ScenarioKind::Spin:
-      motion_ = spinScript(o.rate);
+      motion_ = sustained ? sustainedSpinScript(o.rate, o.burstFrames, o.burstOnset, o.burstRamp) : spinScript(o.rate);
       scriptFrames_ = motion_.duration();
       break;
     case ScenarioKind::Pioneer:
@@ -242,12 +278,16 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   // spin and slow-pan: 300 frames, rpy 360; pioneer and street: a full lap (ending on the start pose)
   requireOption(o.start < scriptFrames_ - 1, "--start",
                 "past the end of the script (" + std::to_string(static_cast<int>(scriptFrames_)) + " frames)");
-  if (o.frames == 0) {
+  if (o.frames == 0 && sustained) {
+    o.frames = static_cast<int>(std::ceil(2 * scriptFrames_ - o.start - 1e-9));  // two bursts
+  } else if (o.frames == 0) {
     o.frames = static_cast<int>(std::ceil(scriptFrames_ - o.start - 1e-9)) +
                (kind == ScenarioKind::Spin || kind == ScenarioKind::SlowPan || kind == ScenarioKind::Rpy ? 0 : 1);
   }
+  RoomLayout room;
+  room.textures = o.texture;
   scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
-                                                : buildRoomScene(o.seed));
+                                                : buildRoomScene(o.seed, room));
 }
 
 SE3 Scenario::scriptPose(double s) const {

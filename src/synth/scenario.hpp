@@ -8,6 +8,11 @@
 //                 bursts of yaw at `rate` (default 0.10), two with a SUDDEN onset (the rate jumps
 //                 in one frame, at frames 40 and 177), two RAMPED (9-10 frames, starting at frames
 //                 111 and 233), plus small smooth translation / pitch / roll wobble. 30 Hz, 300 frames.
+//                 With `burstFrames` > 0 the yaw script is SUSTAINED bursts instead, repeated: `burstOnset`
+//                 slow frames (0.01 rad/frame), then `burstFrames` at `rate` (a sudden onset, or ramped
+//                 over `burstRamp` frames), then 40 frames at 0.3 x `rate` (0.03 at the default) and a
+//                 sudden stop; the same wobble. 40 frames at 0.10 turn the camera 230 degrees, into
+//                 parts of the room it has never seen. Default frames: two bursts.
 //   pioneer       robot camera 0.4 m above the floor, looking horizontally, driving a 1.2 m square
 //                 at 0.015 m/frame and turning 90 degrees on the spot at `rate` (default 0.10) with
 //                 abrupt start and stop (like TUM fr2_pioneer_360). 30 Hz, one lap (430 frames).
@@ -58,7 +63,18 @@ struct ScenarioOptions {
   int blurSamples = 1;         // motion blur: average of this many renders over the exposure
   double exposure = 0.5;       // exposure interval in frame intervals (centred on the frame time)
   double start = 0.0;          // script position of frame 0 (frames into the script): skips its beginning
+  // spin only: sustained bursts (see above); 0 keeps spin's scripted bursts
+  int burstFrames = 0;
+  int burstOnset = 40;         // slow frames before each sustained burst
+  int burstRamp = 0;           // frames over which a sustained burst's rate ramps up (0: sudden)
+  // room scenarios: the surfaces' texture style (colourful: dense saturated shapes; plain: painted
+  // walls with faint shading and a few sparse shapes, far fewer corners)
+  TextureStyle texture = TextureStyle::Colourful;
 };
+
+// "colourful" | "plain" (the room texture styles a scenario can use)
+TextureStyle parseRoomTexture(const std::string& name);  // throws Error naming the choices
+std::string roomTextureName(TextureStyle style);
 
 class Scenario {
  public:

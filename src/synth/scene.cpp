@@ -134,7 +134,7 @@ void addBox(Scene& scene, SynthRandom& rng, const SurfaceStyle& style, const Eig
 Scene buildRoomScene(std::uint64_t seed, const RoomLayout& L) {
   Scene scene;
   constexpr int kTextures = 20;
-  scene.textures = generateBank(seed, kTextures, 512, TextureStyle::Colourful, 1);
+  scene.textures = generateBank(seed, kTextures, 512, L.textures, 1);
   scene.macro = generateMacroTexture(mixSeed(seed, 99), 256);
   scene.sky.enabled = false;
   SynthRandom rng(mixSeed(seed, 7));

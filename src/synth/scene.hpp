@@ -103,6 +103,7 @@ void addBox(Scene& scene, SynthRandom& rng, const SurfaceStyle& style, const Eig
 struct RoomLayout {
   double xMin = -3.0, xMax = 3.0, zMin = -2.5, zMax = 2.5, floorY = 0.0, ceilingY = -3.0;
   double furnitureDepth = 0.9;  // furniture stays within this distance of the walls
+  TextureStyle textures = TextureStyle::Colourful;  // of every surface (Plain: painted walls, sparse shapes)
 };
 Scene buildRoomScene(std::uint64_t seed, const RoomLayout& layout = {});
 

@@ -187,12 +187,13 @@ Texture generateTexture(std::uint64_t seed, int size, TextureStyle style) {
   if (!isPowerOfTwo(size) || size < 16) throw std::invalid_argument("generateTexture: size must be a power of two >= 16");
   SynthRandom rng(seed);
   const bool muted = style == TextureStyle::Muted;
+  const bool plain = style == TextureStyle::Plain;
   cv::Mat acc(size, size, CV_32FC3, cv::Scalar::all(0));
-  // value noise octaves: coarse colour patches down to fine grain
-  float amp = 60.0f;
+  // value noise octaves: coarse colour patches down to fine grain (plain: faint and smooth)
+  float amp = plain ? 22.0f : 60.0f;
   for (int cells = 4; cells <= std::min(size / 2, 128); cells *= 2) {
-    addValueNoise(acc, cells, amp, muted ? 0.15f : 0.6f, rng);
-    amp *= 0.62f;
+    addValueNoise(acc, cells, amp, muted ? 0.15f : plain ? 0.2f : 0.6f, rng);
+    amp *= plain ? 0.5f : 0.62f;
   }
   cv::Scalar base = randomColour(rng, style);
   if (muted) base = cv::Scalar::all(rng.uniform(70, 120));
@@ -204,7 +205,8 @@ Texture generateTexture(std::uint64_t seed, int size, TextureStyle style) {
   const int counts[] = {14, 40, 110, 220};
   const double sizes[] = {n * 0.35, n * 0.15, n * 0.06, n * 0.025};
   for (int level = 0; level < 4; ++level) {
-    int count = static_cast<int>(counts[level] * (muted ? 0.6 : 1.0) * (n / 512.0) * (n / 512.0)) + 2;
+    int count = static_cast<int>(counts[level] * (muted ? 0.6 : plain ? 0.12 : 1.0) * (n / 512.0) * (n / 512.0)) +
+                (plain ? 1 : 2);
     for (int i = 0; i < count; ++i) drawShape(img, rng, std::max(3.0, sizes[level]), style);
   }
   return Texture(img);

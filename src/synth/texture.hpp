@@ -12,6 +12,7 @@ namespace interpslam {
 enum class TextureStyle {
   Colourful,  // saturated colours (room surfaces, building facades)
   Muted,      // greyish, darker (ground, asphalt)
+  Plain,      // painted surfaces: soft low-contrast shading and a few sparse shapes (~1/8 of Colourful's)
 };
 
 class Texture {

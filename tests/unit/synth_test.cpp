@@ -235,6 +235,73 @@ TEST(SynthScenario, SpinRateWithSuddenAndRampedOnsets) {
   }
 }
 
+TEST(SynthScenario, SustainedBurstsTurnPastHalfACircle) {
+  // spin --burst-frames N: N frames at the rate with a sudden onset, after --burst-onset slow frames,
+  // then 40 frames at 0.3 x rate; the default length is two bursts
+  for (int burst : {40, 60}) {
+    ScenarioOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.burstFrames = burst;
+    Scenario sc(ScenarioKind::Spin, o);
+    const int period = 40 + burst + 40;
+    EXPECT_EQ(sc.frames(), 2 * period);
+    const auto rot = rotationPerFrame(sc);  // rot[i]: frame i -> i + 1
+    for (int b = 0; b < 2; ++b) {
+      const int onset = b * period + 40;
+      EXPECT_LT(rot[onset - 1], 0.02) << burst << " burst " << b;  // slow until the onset ...
+      int fast = 0;
+      double turned = 0;
+      for (int i = onset; i < onset + burst; ++i) {
+        fast += rot[i] > 0.09;
+        turned += rot[i];
+      }
+      EXPECT_EQ(fast, burst) << "every frame of the burst at the rate (0.10)";  // ... a sudden onset
+      EXPECT_GT(turned, burst * 0.095);
+      if (burst >= 40) {
+        EXPECT_GT(turned, kPi) << "a 40-frame burst turns past 180 degrees";
+      }
+      EXPECT_NEAR(rot[onset + burst + 5], 0.03, 0.006) << "after the burst: 0.3 x rate";
+    }
+  }
+  // a ramped onset reaches the rate in burstRamp frames
+  ScenarioOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.burstFrames = 30;
+  o.burstRamp = 10;
+  o.rate = 0.12;
+  Scenario sc(ScenarioKind::Spin, o);
+  const auto rot = rotationPerFrame(sc);
+  EXPECT_LT(rot[40], 0.03);
+  EXPECT_GT(rot[45], 0.04);
+  EXPECT_LT(rot[45], 0.09);
+  EXPECT_NEAR(rot[52], 0.12, 0.01);
+}
+
+TEST(SynthRender, PlainTexturesHaveFarFewerCorners) {
+  // the plain room (painted walls, sparse shapes) still tracks, with a fraction of the corners
+  auto orb = cv::ORB::create(2000);
+  ScenarioOptions o;
+  o.frames = 2;
+  o.seed = 2;
+  const Scenario colourful(ScenarioKind::Spin, o);
+  o.texture = TextureStyle::Plain;
+  const Scenario plain(ScenarioKind::Spin, o);
+  std::vector<cv::KeyPoint> kc, kp;
+  orb->detect(colourful.renderFrame(0).grey, kc);
+  orb->detect(plain.renderFrame(0).grey, kp);
+  cv::Scalar mc, sc, mp, sp;
+  cv::meanStdDev(colourful.renderFrame(0).grey, mc, sc);
+  cv::meanStdDev(plain.renderFrame(0).grey, mp, sp);
+  std::printf("ORB corners colourful %zu, plain %zu; grey std %.1f vs %.1f\n", kc.size(), kp.size(), sc[0], sp[0]);
+  EXPECT_GT(kp.size(), 150u);
+  EXPECT_LT(kp.size(), 0.8 * kc.size());
+  EXPECT_EQ(parseRoomTexture("plain"), TextureStyle::Plain);
+  EXPECT_EQ(roomTextureName(TextureStyle::Plain), "plain");
+  EXPECT_THROW(parseRoomTexture("wood"), Error);
+}
+
 TEST(SynthScenario, StartSkipsTheBeginningOfTheScript) {
   // frame 0 of a scenario started at 100 is frame 100 of the whole script, and so on; the default
   // frame count is what is left of the script
@@ -536,6 +603,17 @@ TEST(SynthScenario, OptionsAreValidated) {
   EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
   o.start = 400;  // past spin's 300-frame script
   EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.burstFrames = 40;
+  EXPECT_THROW(Scenario(ScenarioKind::Pioneer, o), Error);  // sustained bursts are spin's
+  o.burstFrames = -1;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.burstRamp = 5;  // without --burst-frames
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o = {};
+  o.texture = TextureStyle::Plain;
+  EXPECT_THROW(Scenario(ScenarioKind::StreetTurns, o), Error);
   EXPECT_THROW(parseScenarioKind("spinning"), Error);
   EXPECT_EQ(parseScenarioKind("street-turns"), ScenarioKind::StreetTurns);
   EXPECT_THROW(parseSequenceLayout("euroc"), Error);
@@ -642,7 +720,12 @@ TEST(SynthCli, BadValuesAreOneLineErrors) {
                         Case{"synth spin --out " + out + " --rate -0.1", "--rate"},
                         Case{"synth spin --out " + out + " --layout euroc", "layout"},
                         Case{"synth spin --out " + out + " --start -5", "--start"},
-                        Case{"synth spin --out " + out + " --start 500", "--start"}}) {
+                        Case{"synth spin --out " + out + " --start 500", "--start"},
+                        Case{"synth pioneer --out " + out + " --burst-frames 40", "--burst-frames"},
+                        Case{"synth spin --out " + out + " --burst-onset 10", "--burst-onset"},
+                        Case{"synth spin --out " + out + " --burst-frames 40 --burst-ramp -2", "--burst-ramp"},
+                        Case{"synth spin --out " + out + " --texture wood", "--texture"},
+                        Case{"synth street-turns --out " + out + " --texture plain", "--texture"}}) {
     auto r = test::runCli(c.args);
     EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.needle), std::string::npos) << c.args << "\n" << r.output;
