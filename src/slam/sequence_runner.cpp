@@ -175,6 +175,11 @@ RunSummary runSequence(const RunOptions& o) {
                         {"keypoints", r.keypoints},
                         {"matches", r.matches},
                         {"inliers", r.inliers},
+                        {"local_keyframes", r.localKeyFrames},
+                        {"in_view", r.inView},
+                        {"inliers_from_synthesized", r.inliersFromSynthesized},
+                        {"inlier_age_median", r.inlierAgeMedian >= 0 ? nlohmann::json(r.inlierAgeMedian)
+                                                                      : nlohmann::json(nullptr)},
                         {"keyframe", r.newKeyFrame},
                         {"keyframe_median_depth", r.newKeyFrame ? nlohmann::json(system.tracking().lastKeyFrameMedianDepth())
                                                                 : nlohmann::json(nullptr)},

@@ -523,15 +523,17 @@ void Tracking::updateLocalMap() {
       }
 }
 
-int Tracking::searchLocalPoints() {
+int Tracking::searchLocalPoints(int& inView) {
   // a synthesized frame is no observation: it leaves the points' visible/found counts (which
   // decide their culling) alone
   const int seen = current_.synthetic ? 0 : 1;
+  inView = 0;
   for (MapPoint* mp : current_.points)
     if (mp && !mp->bad) {
       mp->visible += seen;
       mp->lastFrameSeen = current_.id;
       mp->trackInView = false;
+      ++inView;
     }
   Candidates c;
   for (MapPoint* mp : localPoints_) {
@@ -545,6 +547,7 @@ int Tracking::searchLocalPoints() {
       c.query.descriptors.push_back(mp->descriptor);
     }
   }
+  inView += static_cast<int>(c.points.size());
   if (c.points.empty()) return 0;
   ProjectionSearchOptions opt;
   opt.radius = options_.rgbd ? 3.0f : 1.0f;
@@ -583,18 +586,31 @@ int Tracking::optimizeCurrentPose() {
 
 bool Tracking::trackLocalMap(FrameResult& r) {
   updateLocalMap();
-  int found = searchLocalPoints();
+  r.localKeyFrames = static_cast<int>(localKeyFrames_.size());
+  int found = searchLocalPoints(r.inView);
   r.matches += found;
   std::fill(current_.outlier.begin(), current_.outlier.end(), 0);
   optimizeCurrentPose();
   matchesInliers_ = 0;
+  r.inliersFromSynthesized = 0;
+  std::vector<double> ages;
   for (int i = 0; i < current_.size(); ++i) {
     MapPoint* mp = current_.points[i];
     if (!mp) continue;
     if (!current_.outlier[i]) {
       if (!current_.synthetic) mp->found++;
-      if (!mp->observations.empty()) ++matchesInliers_;
+      if (!mp->observations.empty()) {
+        ++matchesInliers_;
+        if (mp->reference) {
+          if (mp->reference->synthetic) ++r.inliersFromSynthesized;
+          ages.push_back(current_.timestamp - mp->reference->timestamp);
+        }
+      }
     }
+  }
+  if (!ages.empty()) {
+    std::nth_element(ages.begin(), ages.begin() + ages.size() / 2, ages.end());
+    r.inlierAgeMedian = ages[ages.size() / 2];
   }
   r.inliers = matchesInliers_;
   if (clock_ < lastRelocClock_ + static_cast<std::uint64_t>(maxFrames_) && matchesInliers_ < 50) return false;

@@ -77,6 +77,11 @@ struct FrameResult {
   int keypoints = 0;
   int matches = 0;                // map point matches before the final optimization
   int inliers = 0;                // inliers after tracking the local map
+  // Where the matches come from (the local-map step; 0 when it did not run):
+  int localKeyFrames = 0;         // keyframes of the local map
+  int inView = 0;                 // local-map points that project into the frame (matched or not)
+  int inliersFromSynthesized = 0; // inliers whose point a synthesized keyframe made (or refers to)
+  double inlierAgeMedian = -1;    // median age of the inliers' points (seconds since their keyframe), -1 none
   bool motionModelUsed = false;
   bool newKeyFrame = false;
   bool relocalized = false;
@@ -170,7 +175,7 @@ class Tracking {
   bool relocalize(FrameResult& r, bool lost);
   bool trackLocalMap(FrameResult& r);
   void updateLocalMap();
-  int searchLocalPoints();
+  int searchLocalPoints(int& inView);
   int optimizeCurrentPose();  // returns inliers; marks outliers
   void dropOutliers();        // forgets the associations marked as outliers
   // PnP RANSAC on descriptor matches (keyframe point -> current keypoint), then the pose

@@ -70,6 +70,43 @@ TEST_F(RunCli, WritesTrajectoryKeyframesAndStats) {
   EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.05);
 }
 
+TEST_F(RunCli, StatsSayWhereTheMatchesComeFrom) {
+  // per frame: the local map's keyframes, its points in view, how many inliers a synthesized
+  // keyframe made, and the inliers' median age; off never has synthesized keyframes
+  for (const std::string policy : {"off", "always"}) {
+    TempDir out;
+    auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                    "' --out '" + out.path().string() + "' --sequential --quiet --interp " + policy);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    int fromSynthesized = 0, withAge = 0;
+    double oldest = 0;
+    for (const auto& f : j["per_frame"]) {
+      for (const char* k : {"local_keyframes", "in_view", "inliers_from_synthesized", "inlier_age_median"})
+        ASSERT_TRUE(f.contains(k)) << k;
+      if (!f["tracked"].get<bool>() || f["index"].get<int>() == 0) continue;  // frame 0 initializes
+      EXPECT_GE(f["local_keyframes"].get<int>(), 1) << f.dump();
+      EXPECT_GE(f["in_view"].get<int>(), f["inliers"].get<int>()) << f.dump();
+      EXPECT_LE(f["inliers_from_synthesized"].get<int>(), f["inliers"].get<int>());
+      fromSynthesized += f["inliers_from_synthesized"].get<int>();
+      ASSERT_TRUE(f["inlier_age_median"].is_number()) << f.dump();
+      const double age = f["inlier_age_median"].get<double>();
+      EXPECT_GE(age, 0.0);
+      EXPECT_LE(age, f["timestamp"].get<double>() - j["per_frame"][0]["timestamp"].get<double>() + 1e-6);
+      oldest = std::max(oldest, age);
+      ++withAge;
+    }
+    EXPECT_EQ(withAge, 39) << policy;
+    EXPECT_GT(oldest, 0.1) << policy << ": the first keyframe's points are still matched a while later";
+    std::printf("%s: inliers from synthesized keyframes %d\n", policy.c_str(), fromSynthesized);
+    if (policy == "off") {
+      EXPECT_EQ(fromSynthesized, 0);
+    } else {
+      EXPECT_GT(fromSynthesized, 0) << "always makes synthesized keyframes whose points get matched";
+    }
+  }
+}
+
 TEST_F(RunCli, StatsRecordTheMedianDepthOfEveryKeyFrame) {
   // per frame: the new keyframe's median point depth when it was made (null otherwise); at the
   // end: every keyframe of the map with its median depth then. RGB-D depth is metric, so the
