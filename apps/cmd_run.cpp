@@ -25,12 +25,16 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   auto beta = std::make_shared<double>(-1), betaPs = std::make_shared<double>(-1);
   auto maxInterp = std::make_shared<int>(-1);
   auto allowKf = std::make_shared<std::string>();
+  auto synthWeight = std::make_shared<double>(-1);
   app->add_option("--interp", *policy, "Interpolation policy off|paper|always|adaptive (default: settings, else adaptive)");
   app->add_option("--interpolator", *interp, "blend|flow|sepconv (default: settings, else flow)");
   app->add_option("--beta", *beta, "Rotation threshold, rad per frame (default: Interpolation.beta, 0.03)");
   app->add_option("--beta-per-second", *betaPs, "Rotation threshold in rad/s (replaces --beta)");
   app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
+  app->add_option("--synthesized-weight", *synthWeight,
+                  "Local bundle adjustment: information of a synthesized keyframe's observations relative to a real "
+                  "one's, in (0, 1] (default: Interpolation.synthesizedWeight, else 0.25 = twice the pixel sigma)");
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
@@ -42,12 +46,13 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "measured depth (its scale, map units per metre, in stats.json and the summary)");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
-  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight] {
                     if (!policy->empty()) o->policy = *policy;
                     if (!interp->empty()) o->interpolator = *interp;
                     if (*beta != -1) o->beta = *beta;
                     if (*betaPs != -1) o->betaPerSecond = *betaPs;
                     if (*maxInterp != -1) o->maxInterpolated = *maxInterp;
+                    if (*synthWeight != -1) o->synthesizedWeight = *synthWeight;
                     if (*allowKf == "yes") o->allowKeyframes = true;
                     else if (*allowKf == "no") o->allowKeyframes = false;
                     else if (!allowKf->empty()) throw Error("--allow-keyframes: expected yes or no");

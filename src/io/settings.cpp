@@ -145,6 +145,7 @@ Settings loadSettings(const fs::path& path) {
   in.betaPerSecond = r.number("Interpolation.betaPerSecond", 1e-6, 1e3);
   in.maxFrames = r.integer("Interpolation.maxFrames", 1, 16).value_or(in.maxFrames);
   in.allowKeyframes = r.flag("Interpolation.allowKeyframes").value_or(in.allowKeyframes);
+  in.synthesizedWeight = r.number("Interpolation.synthesizedWeight", 1e-6, 1.0);
   in.policy = r.text("Interpolation.policy", {"off", "paper", "always", "adaptive"}).value_or("");
   in.interpolator = r.text("Interpolation.interpolator", {"blend", "flow", "sepconv"}).value_or("");
   return s;
@@ -195,6 +196,7 @@ void writeSettings(const fs::path& path, const Settings& s, const std::string& c
   if (in.betaPerSecond) real("Interpolation.betaPerSecond", *in.betaPerSecond);
   line("Interpolation.maxFrames", in.maxFrames);
   line("Interpolation.allowKeyframes", in.allowKeyframes ? 1 : 0);
+  if (in.synthesizedWeight) real("Interpolation.synthesizedWeight", *in.synthesizedWeight);
   if (!in.policy.empty()) o << "Interpolation.policy: \"" << in.policy << "\"\n";
   if (!in.interpolator.empty()) o << "Interpolation.interpolator: \"" << in.interpolator << "\"\n";
   f.commit();

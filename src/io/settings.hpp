@@ -24,6 +24,8 @@ struct InterpolationSettings {
   std::optional<double> betaPerSecond;  // rad/s; when set, beta = betaPerSecond / fps-derived interval
   int maxFrames = 4;                    // most synthesized frames between two real ones
   bool allowKeyframes = true;           // may synthesized frames become keyframes (README: measured)
+  // local BA information of a synthesized keyframe's observations, (0, 1] (unset: program default)
+  std::optional<double> synthesizedWeight;
   std::string policy;                   // off|paper|always|adaptive (empty: program default)
   std::string interpolator;             // blend|flow|sepconv (empty: program default)
 };

@@ -10,6 +10,7 @@
 #include "geometry/se3.hpp"
 #include "geometry/triangulation.hpp"
 #include "slam/map_bundle.hpp"
+#include "util/error.hpp"
 
 namespace interpslam {
 
@@ -36,8 +37,14 @@ Eigen::Matrix3d fundamental12(const KeyFrame& k1, const KeyFrame& k2) {
 
 }  // namespace
 
-LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded, const MonocularTriangulationOptions& mono)
-    : map_(map), mono_(mono), rgbd_(rgbd), threaded_(threaded) {
+void LocalMappingOptions::validate() const {
+  if (!(synthesizedObservationWeight > 0 && synthesizedObservationWeight <= 1))
+    throw Error("synthesized observation weight must be in (0, 1], got " + std::to_string(synthesizedObservationWeight));
+}
+
+LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded, const LocalMappingOptions& options)
+    : map_(map), mono_(options.mono), options_(options), rgbd_(rgbd), threaded_(threaded) {
+  options_.validate();
   if (threaded_) thread_ = std::thread([this] { worker(); });
 }
 
@@ -162,7 +169,8 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
         for (KeyFrame* n : kf->ordered)
           if (!n->bad) local.push_back(n);
       }
-      bundleAdjustKeyFrames(map_, local, {}, 10, /*alreadyLocked=*/false, /*fixOrigin=*/true, /*twoPasses=*/true);
+      bundleAdjustKeyFrames(map_, local, {}, 10, /*alreadyLocked=*/false, /*fixOrigin=*/true, /*twoPasses=*/true,
+                            options_.synthesizedObservationWeight);
       std::lock_guard lock(statsMutex_);
       stats_.bundleAdjustments++;
       stats_.bundleMs += msSince(tb);

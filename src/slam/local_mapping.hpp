@@ -56,9 +56,22 @@ struct MonocularTriangulationOptions {
   double pairDepthConsistency = 3.0;
 };
 
+struct LocalMappingOptions {
+  MonocularTriangulationOptions mono;
+  // Local bundle adjustment: the information of a synthesized keyframe's observations relative to
+  // a real one's. Its keypoints lie on an interpolated image (a few pixels off where the flow is
+  // wrong), and the poses of the synthesized keyframes of a burst are chained from the real frame
+  // before them; at full weight they hold a real keyframe's pose error in place (measured on real
+  // handheld rotation, tum-fr1-rpy-a RGB-D adaptive: one badly tracked real keyframe at a sudden
+  // onset, frame 50, stayed 6 cm off; README "Synthesized keyframes"). 1/4 = twice the pixel sigma.
+  double synthesizedObservationWeight = 0.25;
+  // Throws Error naming the option.
+  void validate() const;
+};
+
 class LocalMapping {
  public:
-  LocalMapping(Map& map, bool rgbd, bool threaded, const MonocularTriangulationOptions& mono = {});
+  LocalMapping(Map& map, bool rgbd, bool threaded, const LocalMappingOptions& options = {});
   ~LocalMapping();
   LocalMapping(const LocalMapping&) = delete;
   LocalMapping& operator=(const LocalMapping&) = delete;
@@ -89,6 +102,7 @@ class LocalMapping {
 
   Map& map_;
   MonocularTriangulationOptions mono_;
+  LocalMappingOptions options_;
   bool rgbd_;
   bool threaded_;
   mutable std::mutex queueMutex_;

@@ -10,7 +10,7 @@ namespace interpslam {
 
 MapBundleStats bundleAdjustKeyFrames(Map& map, const std::vector<KeyFrame*>& local,
                                      const std::vector<KeyFrame*>& fixed, int iterations, bool alreadyLocked,
-                                     bool fixOrigin, bool twoPasses) {
+                                     bool fixOrigin, bool twoPasses, double synthesizedWeight) {
   MapBundleStats stats;
   BundleProblem p;
   std::vector<KeyFrame*> kfs;
@@ -46,7 +46,7 @@ MapBundleStats bundleAdjustKeyFrames(Map& map, const std::vector<KeyFrame*>& loc
         if (!kfIndex.count(kf)) addKF(kf, true);
         const cv::KeyPoint& k = kf->keysUn[idx];
         p.observations.push_back({kfIndex[kf], ptIndex[mp], {k.pt.x, k.pt.y}, kf->uRight[idx],
-                                  kf->scale->invSigma2[k.octave]});
+                                  kf->scale->invSigma2[k.octave] * (kf->synthetic ? synthesizedWeight : 1.0)});
       }
     }
     if (!kfs.empty()) {

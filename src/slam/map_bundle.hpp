@@ -17,8 +17,10 @@ struct MapBundleStats {
 // Optimizes `local` keyframes and every good point they observe; `fixed` keyframes (and, with
 // fixOrigin, the map's origin among the local ones) constrain it without moving. Keyframes that
 // observe the points but are in neither list are added as fixed (ORB-SLAM2's local BA).
+// synthesizedWeight scales the information of observations in synthesized keyframes (1: like real
+// ones; 1/4: their keypoints count as half as precise).
 MapBundleStats bundleAdjustKeyFrames(Map& map, const std::vector<KeyFrame*>& local,
                                      const std::vector<KeyFrame*>& fixed, int iterations, bool alreadyLocked,
-                                     bool fixOrigin, bool twoPasses = false);
+                                     bool fixOrigin, bool twoPasses = false, double synthesizedWeight = 1.0);
 
 }  // namespace interpslam

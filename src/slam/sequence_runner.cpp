@@ -106,6 +106,10 @@ RunSummary runSequence(const RunOptions& o) {
     throw Error("--mono-guards: expected yes or no, got '" + o.monoGuards + "'");
   if (o.fallback != "sturdy" && o.fallback != "orbslam2")
     throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
+  if (o.synthesizedWeight && !(*o.synthesizedWeight > 0 && *o.synthesizedWeight <= 1))
+    throw Error("--synthesized-weight: must be in (0, 1], got " + std::to_string(*o.synthesizedWeight));
+  const double synthesizedWeight = o.synthesizedWeight.value_or(
+      settings.interpolation.synthesizedWeight.value_or(SystemOptions{}.synthesizedObservationWeight));
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
@@ -117,6 +121,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.seed = o.seed;
   so.syntheticKeyFrames = allowKeyframes;
   so.monocularScaleGuards = o.monoGuards == "yes";
+  so.synthesizedObservationWeight = synthesizedWeight;
   if (o.fallback == "orbslam2") {
     so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
     so.referencePnP = false;
@@ -268,6 +273,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"interpolator", s.interpolator},
         {"beta", s.beta},
         {"allow_keyframes", allowKeyframes},
+        {"synthesized_weight", synthesizedWeight},
         {"frames_interpolated", s.framesInterpolated},
         {"synthesized_frames", s.synthesizedFrames},
         {"synthesized_accepted", s.synthesizedAccepted},

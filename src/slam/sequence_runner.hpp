@@ -49,6 +49,9 @@ struct RunOptions {
   // Monocular scale guards (SystemOptions::monocularScaleGuards): "yes" (default) or "no"
   // (ORB-SLAM2's keyframe and triangulation rules exactly)
   std::string monoGuards = "yes";
+  // LocalMappingOptions::synthesizedObservationWeight (unset: Interpolation.synthesizedWeight of the
+  // settings, else the default)
+  std::optional<double> synthesizedWeight;
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,

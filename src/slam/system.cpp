@@ -15,13 +15,19 @@ MonocularTriangulationOptions monocularTriangulation(bool guards) {
   return o;
 }
 
+LocalMappingOptions localMapping(const SystemOptions& options) {
+  LocalMappingOptions o;
+  o.mono = monocularTriangulation(options.monocularScaleGuards);
+  o.synthesizedObservationWeight = options.synthesizedObservationWeight;
+  return o;
+}
+
 }  // namespace
 
 System::System(const Settings& settings, const SystemOptions& options)
     : options_(options),
       map_(std::make_unique<Map>()),
-      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential,
-                                             monocularTriangulation(options.monocularScaleGuards))) {
+      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential, localMapping(options))) {
   TrackingOptions to;
   to.rgbd = options.rgbd;
   to.seed = options.seed;

@@ -26,6 +26,8 @@ struct SystemOptions {
   // Monocular scale guards (MonocularTriangulationOptions, TrackingOptions::monoRotationKeyFrameGap);
   // false: ORB-SLAM2's rules exactly
   bool monocularScaleGuards = true;
+  // LocalMappingOptions::synthesizedObservationWeight
+  double synthesizedObservationWeight = LocalMappingOptions{}.synthesizedObservationWeight;
 };
 
 class System {

@@ -192,6 +192,36 @@ TEST(InterpolationSlam, SpinBurstsAdaptiveBeatsOff) {
   EXPECT_LE(sumAdaptive, 0.6 * sumOff) << "adaptive " << sumAdaptive << " m vs off " << sumOff << " m (sums)";
 }
 
+TEST(InterpolationSlam, SustainedBurstAdaptiveTracksThroughWhereOffIsLost) {
+  // spin --burst-frames 40 --rate 0.15 --texture plain: a painted room, 40 slow frames, then 40
+  // frames at 0.15 rad/frame from a sudden onset (344 degrees: the camera turns into parts of the
+  // room it has never seen), then 40 at 0.045; a 3-sample exposure blur over a third of the frame
+  // interval and noise of 2 grey levels. The baseline loses track inside the burst; adaptive
+  // tracks every frame with no reset
+  ScenarioOptions o;
+  o.burstFrames = 40;
+  o.rate = 0.15;
+  o.texture = TextureStyle::Plain;
+  o.frames = 120;
+  o.blurSamples = 3;
+  o.exposure = 1.0 / 3.0;
+  o.noiseSigma = 2.0;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::Spin, o);
+  PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
+  PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+  const auto [ateOff, ateAdaptive] = commonAte(sc.groundTruth(), off.estimate, adaptive.estimate);
+  std::printf("sustained burst 0.15 rad/frame, plain room: off %zu tracked, %zu lost, %zu resets, ATE %.4f m; "
+              "adaptive %zu tracked, %zu lost, %zu resets, %zu synthesized, ATE %.4f m (frames both tracked)\n",
+              off.tracked, off.lost, off.resets, ateOff, adaptive.tracked, adaptive.lost, adaptive.resets,
+              adaptive.synthesized, ateAdaptive);
+  EXPECT_GE(adaptive.tracked, static_cast<std::size_t>(0.99 * sc.frames()));
+  EXPECT_EQ(adaptive.lost, 0u);
+  EXPECT_EQ(adaptive.resets, 0u);
+  EXPECT_GT(adaptive.synthesized, 40u) << "the burst is carried by synthesized frames";
+  EXPECT_LE(off.tracked, static_cast<std::size_t>(0.95 * sc.frames())) << "the baseline should lose the burst";
+}
+
 TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {
   // spin's second burst (script frames 95-155 at 0.15 rad/frame, blur, noise): slow, then the yaw
   // rate ramps up over 9 frames (frames 16-25 here), holds, and stops suddenly at frame 47. The

@@ -200,6 +200,22 @@ TEST_F(RunCli, MonoGuardsNoIsRecorded) {
   EXPECT_FALSE(nlohmann::json::parse(readText(out / "stats.json"))["mono_guards"].get<bool>());
 }
 
+TEST_F(RunCli, SynthesizedWeightComesFromTheOptionTheSettingsOrTheDefault) {
+  TempDir out;
+  auto weightOf = [&](const std::string& extra, const fs::path& settings) {
+    auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + settings.string() + "' --out '" +
+                    out.path().string() + "' --sequential --quiet --max-frames 5" + extra);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return nlohmann::json::parse(readText(out / "stats.json"))["interpolation"]["synthesized_weight"].get<double>();
+  };
+  EXPECT_DOUBLE_EQ(weightOf("", seq() / "settings.yaml"), 0.25);
+  EXPECT_DOUBLE_EQ(weightOf(" --synthesized-weight 1", seq() / "settings.yaml"), 1.0);
+  TempDir t;
+  writeText(t / "s.yaml", readText(seq() / "settings.yaml") + "\nInterpolation.synthesizedWeight: 0.5\n");
+  EXPECT_DOUBLE_EQ(weightOf("", t / "s.yaml"), 0.5);
+  EXPECT_DOUBLE_EQ(weightOf(" --synthesized-weight 0.125", t / "s.yaml"), 0.125);
+}
+
 TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
   TempDir out;
   auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
@@ -281,6 +297,12 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
        "--depth-check"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --mono-guards maybe" + o,
        "--mono-guards"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight 0" + o,
+       "--synthesized-weight"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight 1.5" + o,
+       "--synthesized-weight"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight x" + o,
+       "--synthesized-weight"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);

@@ -359,3 +359,48 @@ TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
   EXPECT_TRUE(once.tracked);
   EXPECT_TRUE(once.rescued);
 }
+
+TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
+  // Every second frame a synthesized frame is tracked whose image is the real one shifted by 4 px
+  // (an interpolation error), at the time of the next real frame minus 1 ms. Its keypoints are
+  // off, so as keyframes they pull the real keyframes in local bundle adjustment; at the default
+  // weight (1/4 of a real observation's information) they pull them less than at full weight.
+  auto ate = [](double weight, int& synthesizedKeyFrames) {
+    ScenarioOptions so;  // spin's bursts at 0.05 rad/frame, sharp: keyframes every few frames
+    so.frames = 120;
+    so.width = 320;
+    so.height = 240;
+    so.rate = 0.05;
+    so.seed = 3;
+    Scenario sc(ScenarioKind::Spin, so);
+    Settings s = settingsFor(sc);
+    SystemOptions o;
+    o.sequential = true;
+    o.synthesizedObservationWeight = weight;
+    System system(s, o);
+    const Trajectory gt = sc.groundTruth();
+    synthesizedKeyFrames = 0;
+    for (int i = 0; i < sc.frames(); ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      if (i >= 10 && i % 2 == 0) {
+        RenderedImage next = sc.renderFrame(i);
+        cv::Mat shifted, shiftedDepth;
+        const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 4, 0, 1, 0);
+        cv::warpAffine(next.colour, shifted, M, next.colour.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+        cv::warpAffine(next.depth, shiftedDepth, M, next.depth.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+        FrameResult r = system.track(shifted, shiftedDepth, gt[i].timestamp - 1e-3, /*synthetic=*/true);
+        synthesizedKeyFrames += r.newKeyFrame;
+      }
+      system.track(img.colour, img.depth, gt[i].timestamp);
+    }
+    system.finish();
+    return computeAte(gt, system.trajectory(), AlignMode::Se3).stats.rmse;
+  };
+  int kfFull = 0, kfLow = 0;
+  const double full = ate(1.0, kfFull);
+  const double low = ate(SystemOptions{}.synthesizedObservationWeight, kfLow);
+  std::printf("shifted synthesized keyframes (%d / %d): ATE at full weight %.4f m, at the default weight %.4f m\n", kfFull,
+              kfLow, full, low);
+  ASSERT_GE(kfFull, 3) << "the test needs synthesized keyframes";
+  EXPECT_LT(low, 0.85 * full);  // measured 0.0087 vs 0.0127 m; equal when the weight is ignored
+}

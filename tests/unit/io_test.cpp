@@ -57,7 +57,8 @@ TEST(Settings, DefaultsAndInterpolationKeys) {
   TempDir t;
   writeText(t / "s.yaml", std::string(kMinimalSettings) +
                                "Interpolation.beta: 0.05\nInterpolation.maxFrames: 3\n"
-                               "Interpolation.allowKeyframes: 0\nInterpolation.policy: \"adaptive\"\n");
+                               "Interpolation.allowKeyframes: 0\nInterpolation.policy: \"adaptive\"\n"
+                               "Interpolation.synthesizedWeight: 0.5\n");
   Settings s = loadSettings(t / "s.yaml");
   EXPECT_EQ(s.camera.width, 0);
   EXPECT_DOUBLE_EQ(s.fps, 30.0);
@@ -65,9 +66,13 @@ TEST(Settings, DefaultsAndInterpolationKeys) {
   EXPECT_EQ(s.interpolation.maxFrames, 3);
   EXPECT_FALSE(s.interpolation.allowKeyframes);
   EXPECT_EQ(s.interpolation.policy, "adaptive");
+  EXPECT_EQ(s.interpolation.synthesizedWeight, 0.5);
   EXPECT_EQ(s.orb.nLevels, 8);
   writeText(t / "d.yaml", kMinimalSettings);
   EXPECT_TRUE(loadSettings(t / "d.yaml").interpolation.allowKeyframes) << "the measured default";
+  EXPECT_FALSE(loadSettings(t / "d.yaml").interpolation.synthesizedWeight);
+  writeText(t / "w.yaml", std::string(kMinimalSettings) + "Interpolation.synthesizedWeight: 0\n");
+  EXPECT_THROW(loadSettings(t / "w.yaml"), Error) << "the weight is in (0, 1]";
 }
 
 TEST(Settings, WriteThenLoadRoundTrip) {
