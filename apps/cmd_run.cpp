@@ -34,7 +34,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
   app->add_option("--synthesized-weight", *synthWeight,
                   "Local bundle adjustment: information of a synthesized keyframe's observations relative to a real "
-                  "one's, in (0, 1] (default: Interpolation.synthesizedWeight, else 0.25 = twice the pixel sigma)");
+                  "one's, in (0, 1] (default: Interpolation.synthesizedWeight, else 1; 0.25: twice the pixel sigma)");
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");

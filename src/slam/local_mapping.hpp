@@ -59,12 +59,13 @@ struct MonocularTriangulationOptions {
 struct LocalMappingOptions {
   MonocularTriangulationOptions mono;
   // Local bundle adjustment: the information of a synthesized keyframe's observations relative to
-  // a real one's. Its keypoints lie on an interpolated image (a few pixels off where the flow is
-  // wrong), and the poses of the synthesized keyframes of a burst are chained from the real frame
-  // before them; at full weight they hold a real keyframe's pose error in place (measured on real
-  // handheld rotation, tum-fr1-rpy-a RGB-D adaptive: one badly tracked real keyframe at a sudden
-  // onset, frame 50, stayed 6 cm off; README "Synthesized keyframes"). 1/4 = twice the pixel sigma.
-  double synthesizedObservationWeight = 0.25;
+  // a real one's (1: the same; 0.25: twice the pixel sigma). Its keypoints lie on an interpolated
+  // image (a few pixels off where the flow is wrong), and the poses of the synthesized keyframes of
+  // a burst are chained from the real frame before them. Measured (README "Synthesized keyframes"):
+  // 0.25 keeps a badly tracked real keyframe on tum-fr1-rpy-a from being held in place (adaptive
+  // RGB-D 0.043 -> 0.026 m) but makes the blurred synthetic spin and monocular street-turns worse
+  // (their synthesized keyframes carry the map through blur), so the default stays 1.
+  double synthesizedObservationWeight = 1.0;
   // Throws Error naming the option.
   void validate() const;
 };

@@ -208,8 +208,8 @@ TEST_F(RunCli, SynthesizedWeightComesFromTheOptionTheSettingsOrTheDefault) {
     EXPECT_EQ(r.exitCode, 0) << r.output;
     return nlohmann::json::parse(readText(out / "stats.json"))["interpolation"]["synthesized_weight"].get<double>();
   };
-  EXPECT_DOUBLE_EQ(weightOf("", seq() / "settings.yaml"), 0.25);
-  EXPECT_DOUBLE_EQ(weightOf(" --synthesized-weight 1", seq() / "settings.yaml"), 1.0);
+  EXPECT_DOUBLE_EQ(weightOf("", seq() / "settings.yaml"), 1.0);
+  EXPECT_DOUBLE_EQ(weightOf(" --synthesized-weight 0.25", seq() / "settings.yaml"), 0.25);
   TempDir t;
   writeText(t / "s.yaml", readText(seq() / "settings.yaml") + "\nInterpolation.synthesizedWeight: 0.5\n");
   EXPECT_DOUBLE_EQ(weightOf("", t / "s.yaml"), 0.5);

@@ -364,7 +364,7 @@ TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
   // Every second frame a synthesized frame is tracked whose image is the real one shifted by 4 px
   // (an interpolation error), at the time of the next real frame minus 1 ms. Its keypoints are
   // off, so as keyframes they pull the real keyframes in local bundle adjustment; at the default
-  // weight (1/4 of a real observation's information) they pull them less than at full weight.
+  // weight of 1/4 (of a real observation's information) they pull them less than at full weight.
   auto ate = [](double weight, int& synthesizedKeyFrames) {
     ScenarioOptions so;  // spin's bursts at 0.05 rad/frame, sharp: keyframes every few frames
     so.frames = 120;
@@ -398,8 +398,8 @@ TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
   };
   int kfFull = 0, kfLow = 0;
   const double full = ate(1.0, kfFull);
-  const double low = ate(SystemOptions{}.synthesizedObservationWeight, kfLow);
-  std::printf("shifted synthesized keyframes (%d / %d): ATE at full weight %.4f m, at the default weight %.4f m\n", kfFull,
+  const double low = ate(0.25, kfLow);
+  std::printf("shifted synthesized keyframes (%d / %d): ATE at full weight %.4f m, at weight 0.25 %.4f m\n", kfFull,
               kfLow, full, low);
   ASSERT_GE(kfFull, 3) << "the test needs synthesized keyframes";
   EXPECT_LT(low, 0.85 * full);  // measured 0.0087 vs 0.0127 m; equal when the weight is ignored
