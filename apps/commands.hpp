@@ -22,5 +22,6 @@ void addSynthCommand(CLI::App& root, Commands& cmds);
 void addDemoCommand(CLI::App& root, Commands& cmds);
 void addRunCommand(CLI::App& root, Commands& cmds);
 void addInterpCommand(CLI::App& root, Commands& cmds);
+void addVocabCommand(CLI::App& root, Commands& cmds);
 
 }  // namespace interpslam::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::addEvalCommand(root, cmds);
   cli::addDemoCommand(root, cmds);
   cli::addInterpCommand(root, cmds);
+  cli::addVocabCommand(root, cmds);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
