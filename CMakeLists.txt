@@ -34,7 +34,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   endif()
 endif()
 
-# One static library per concern (see DESIGN.md); lower folders never include upper ones.
+# One static library per concern (see docs/architecture.md); lower folders never include upper ones.
 # Sources are globbed per folder so a new file needs no CMake edit (re-run cmake after adding one).
 function(interpslam_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})

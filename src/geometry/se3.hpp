@@ -1,5 +1,5 @@
 #pragma once
-// Rigid transforms on Eigen. Convention (DESIGN.md): T_cw maps world to camera; trajectory files
+// Rigid transforms on Eigen. Convention (docs/architecture.md): T_cw maps world to camera; trajectory files
 // store T_wc. An SE3 is x' = R x + t.
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -24,7 +24,7 @@ namespace {
 constexpr const char* kDefaultModel = "sepconv-slim-k17.onnx";
 
 // glibc returns big buffers to the kernel after each use and page-faults them in again on the next
-// frame (see ../shared/notes/sepconv-on-cpu.md): keep them mapped instead. Once per process.
+// frame (docs/architecture.md, "sepconv on these CPUs"): keep them mapped instead. Once per process.
 void keepLargeBuffersMapped() {
 #if defined(__GLIBC__)
   static std::once_flag once;

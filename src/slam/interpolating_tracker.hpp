@@ -1,5 +1,5 @@
 #pragma once
-// The InterpolationScheduler in the data flow (DESIGN.md): between the frame source and tracking
+// The InterpolationScheduler in the data flow (docs/architecture.md): between the frame source and tracking
 // it measures the rotation of the real frames (the paper's detection), asks the scheduling
 // policy how many frames to synthesize before the next real frame, makes them with the
 // interpolator and tracks them, then the real frame; with the adaptive policy a real frame that
