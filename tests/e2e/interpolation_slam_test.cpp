@@ -29,11 +29,18 @@ struct BrokenInterpolator : Interpolator {
   }
 };
 
-PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken = false, bool rgbd = true) {
+// orbslam2Fallback: ORB-SLAM2's reference-keyframe fallback (run --fallback orbslam2) instead of ours
+PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken = false, bool rgbd = true,
+                    bool orbslam2Fallback = false) {
   Settings s = settingsFor(sc);
   SystemOptions so;
   so.rgbd = rgbd;
   so.sequential = true;
+  if (orbslam2Fallback) {
+    so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
+    so.referencePnP = false;
+    so.relocalizeAtOnce = false;
+  }
   System sys(s, so);
   InterpolationConfig ic;
   ic.scheduler.policy = policy;
@@ -148,8 +155,21 @@ TEST(InterpolationSlam, AdaptiveRetryCarriesTrackingThroughASuddenOnset) {
   Scenario sc(ScenarioKind::Spin, o);
   PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
   PolicyRun adaptive = runPolicy(sc, InterpolationPolicy::Adaptive);
+  std::printf("sudden onset 0.12 rad/frame: off %zu tracked, %zu lost, %zu resets; adaptive %zu tracked, %zu retried, "
+              "%zu synthesized\n",
+              off.tracked, off.lost, off.resets, adaptive.tracked, adaptive.retried, adaptive.synthesized);
   EXPECT_EQ(off.synthesized, 0u);
   EXPECT_GT(adaptive.synthesized, 0u);
+  EXPECT_GT(adaptive.retried, 0u) << "the onset frame fails its planned attempt and is retried";
+  // with ORB-SLAM2's fallback (our sturdier one rescues the onset frame for off too) the baseline
+  // loses the onset and the retry is what saves it
+  PolicyRun offOrb = runPolicy(sc, InterpolationPolicy::Off, false, true, /*orbslam2Fallback=*/true);
+  PolicyRun adaptiveOrb = runPolicy(sc, InterpolationPolicy::Adaptive, false, true, /*orbslam2Fallback=*/true);
+  std::printf("with ORB-SLAM2's fallback: off %zu tracked, %zu lost, %zu resets; adaptive %zu tracked, %zu retried\n",
+              offOrb.tracked, offOrb.lost, offOrb.resets, adaptiveOrb.tracked, adaptiveOrb.retried);
+  EXPECT_LT(offOrb.tracked, adaptiveOrb.tracked);
+  EXPECT_EQ(adaptiveOrb.lost, 0u);
+  EXPECT_GT(adaptiveOrb.retried, 0u);
   EXPECT_GE(adaptive.tracked, static_cast<std::size_t>(0.99 * sc.frames()))
       << "adaptive tracked " << adaptive.tracked << " of " << sc.frames() << " (off: " << off.tracked << ")";
   EXPECT_EQ(adaptive.lost, 0u);
@@ -305,22 +325,27 @@ TEST(InterpolationSlam, SlowMotionSeldomInterpolates) {
 }
 
 TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
-  // every synthesized frame fails to track: each policy must still track the real frames as off does
+  // every synthesized frame fails to track (flat grey): each policy must still track the real
+  // frames as off does. spin's first 60 frames at 0.05 rad/frame from frame 40, so that adaptive
+  // (which never fires on slow motion) synthesizes and retries too
   ScenarioOptions o;
-  o.frames = 30;
+  o.frames = 60;
   o.width = 320;
   o.height = 240;
+  o.rate = 0.05;
   o.seed = 2;
-  Scenario sc(ScenarioKind::SlowPan, o);
+  Scenario sc(ScenarioKind::Spin, o);
   PolicyRun off = runPolicy(sc, InterpolationPolicy::Off);
-  for (InterpolationPolicy p : {InterpolationPolicy::Always, InterpolationPolicy::Adaptive}) {
+  EXPECT_EQ(off.tracked, 60u);
+  for (InterpolationPolicy p : {InterpolationPolicy::Paper, InterpolationPolicy::Always, InterpolationPolicy::Adaptive}) {
     PolicyRun r = runPolicy(sc, p, /*broken=*/true);
+    std::printf("%s with a broken interpolator: %zu tracked, %zu synthesized, %zu retried\n", toString(p).c_str(), r.tracked,
+                r.synthesized, r.retried);
     EXPECT_EQ(r.tracked, off.tracked) << toString(p);
     EXPECT_EQ(r.lost, 0u) << toString(p);
     EXPECT_EQ(r.resets, 0u) << toString(p);
-    if (p == InterpolationPolicy::Always) {
-      EXPECT_GT(r.synthesized, 20u);
-    }
+    EXPECT_GT(r.synthesized, 10u) << toString(p) << ": the policy must have tried the interpolator";
+    EXPECT_EQ(r.estimate.size(), off.estimate.size()) << toString(p);
   }
 }
 

@@ -107,6 +107,35 @@ TEST_F(RunCli, StatsSayWhereTheMatchesComeFrom) {
   }
 }
 
+TEST(RunRepeatability, SequentialRunsAreBitIdenticalAcrossProcesses) {
+  // `run --sequential` is repeatable bit for bit in another process: RGB-D with the adaptive policy
+  // (flow interpolation, TBB inside) through a burst, and monocular
+  TempDir dir("runrepeat");
+  struct Case {
+    std::string synth, run;
+  };
+  const std::vector<Case> cases = {
+      {"synth spin --frames 60 --size 320x240 --rate 0.08 --blur 3 --noise 2 --quiet --out ", "--interp adaptive"},
+      {"synth street-turns --frames 40 --size 620x188 --quiet --out ", "--mode mono --interp adaptive"}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const fs::path seq = dir / ("seq" + std::to_string(k));
+    auto s = runCli(cases[k].synth + "'" + seq.string() + "'");
+    ASSERT_EQ(s.exitCode, 0) << s.output;
+    std::string outputs[2][2];
+    for (int r = 0; r < 2; ++r) {
+      const fs::path out = dir / ("out" + std::to_string(k) + "_" + std::to_string(r));
+      auto run = runCli("run --dataset '" + seq.string() + "' --settings '" + (seq / "settings.yaml").string() +
+                        "' --out '" + out.string() + "' --sequential --quiet " + cases[k].run);
+      ASSERT_EQ(run.exitCode, 0) << run.output;
+      outputs[r][0] = readText(out / "trajectory.txt");
+      outputs[r][1] = readText(out / "keyframes.txt");
+    }
+    EXPECT_GE(lines(outputs[0][0]), 30) << cases[k].run << ": the trajectory must not be empty";
+    EXPECT_EQ(outputs[0][0], outputs[1][0]) << cases[k].run << ": trajectories differ between processes";
+    EXPECT_EQ(outputs[0][1], outputs[1][1]) << cases[k].run << ": keyframes differ between processes";
+  }
+}
+
 TEST_F(RunCli, StatsRecordTheMedianDepthOfEveryKeyFrame) {
   // per frame: the new keyframe's median point depth when it was made (null otherwise); at the
   // end: every keyframe of the map with its median depth then. RGB-D depth is metric, so the

@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "eval/association.hpp"
 #include "eval/ate.hpp"
+#include "eval/scale_drift.hpp"
 #include "io/dataset.hpp"
 #include "io/settings.hpp"
 #include "io/trajectory.hpp"
@@ -89,7 +91,16 @@ TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
   EXPECT_LE(*r.first, 10u);
   EXPECT_GE(r.tracked, r.frames - *r.first - 1);
   AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Sim3);
-  EXPECT_LT(ate.stats.rmse, 0.5) << "ATE rmse " << ate.stats.rmse << " m over a ~50 m drive";
+  // measured 0.025-0.029 m (seeds 0-2; README); the scale of each 1-s window (10 frames) against the
+  // ground truth's must not wander either
+  const ScaleDriftResult drift =
+      computeScaleDrift(r.groundTruth, r.trajectory, associate(r.groundTruth, r.trajectory, 0.02), 1.0);
+  std::printf("kitti-snippet-straight mono: %zu tracked, ATE %.4f m (Sim3), 1-s window scale drift %.3f over %zu windows\n",
+              r.tracked, ate.stats.rmse, drift.drift.value_or(-1), drift.usableWindows);
+  EXPECT_LT(ate.stats.rmse, 0.06) << "ATE rmse " << ate.stats.rmse << " m over a ~50 m drive";
+  ASSERT_TRUE(drift.drift.has_value());
+  EXPECT_GE(drift.usableWindows, 4u);
+  EXPECT_LT(*drift.drift, 1.1);  // measured 1.008
 }
 
 TEST(RealDataSlam, SevenScenesAtAFifteenthOfTheFrameRateAdaptiveTracksEveryFrame) {
