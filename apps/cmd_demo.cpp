@@ -339,7 +339,18 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--windows", o->windows,
                   "Frame ranges FIRST-LAST, comma separated (e.g. 111-141,233-268): also report the RPE rot inside them");
   app->add_flag("--quiet", o->quiet, "No progress lines");
-  cmds.push_back({app, [o] { return runDemo(*o); }});
+  cmds.push_back({app, [o, app] {
+                    // the defaults are sentinels (-1, 0): a given value is checked as given
+                    if (app->count("--blur") && !(o->blur >= 1 && o->blur <= 64))
+                      throw Error("--blur: samples must be in 1..64 (1: no blur)");
+                    if (app->count("--noise") && !(o->noise >= 0 && o->noise <= 100))
+                      throw Error("--noise: sigma must be in 0..100");
+                    if (app->count("--rate") && !(o->rate > 0))
+                      throw Error("--rate: must be positive (rad/frame)");
+                    if (app->count("--frames") && o->frames < 30)
+                      throw Error("--frames: the demo needs at least 30 (got " + std::to_string(o->frames) + ")");
+                    return runDemo(*o);
+                  }});
 }
 
 }  // namespace interpslam::cli

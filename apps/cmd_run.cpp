@@ -46,19 +46,22 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "measured depth (its scale, map units per metre, in stats.json and the summary)");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
-  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, app] {
                     if (!policy->empty()) o->policy = *policy;
                     if (!interp->empty()) o->interpolator = *interp;
-                    if (*beta != -1) o->beta = *beta;
-                    if (*betaPs != -1) o->betaPerSecond = *betaPs;
-                    if (*maxInterp != -1) o->maxInterpolated = *maxInterp;
-                    if (*synthWeight != -1) o->synthesizedWeight = *synthWeight;
+                    // given or not by count(), not by a sentinel value (--beta -1 must be refused)
+                    if (app->count("--beta")) o->beta = *beta;
+                    if (app->count("--beta-per-second")) o->betaPerSecond = *betaPs;
+                    if (app->count("--max-interp")) o->maxInterpolated = *maxInterp;
+                    if (app->count("--synthesized-weight")) o->synthesizedWeight = *synthWeight;
                     if (*allowKf == "yes") o->allowKeyframes = true;
                     else if (*allowKf == "no") o->allowKeyframes = false;
                     else if (!allowKf->empty()) throw Error("--allow-keyframes: expected yes or no");
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
-                    if (*maxFrames == 0 || *maxFrames < -1) throw Error("--max-frames: must be a positive number");
-                    if (*maxFrames > 0) o->maxFrames = static_cast<std::size_t>(*maxFrames);
+                    if (app->count("--max-frames")) {
+                      if (*maxFrames <= 0) throw Error("--max-frames: must be a positive number");
+                      o->maxFrames = static_cast<std::size_t>(*maxFrames);
+                    }
                     if (*stride < 1) throw Error("--stride: must be a positive number of frames");
                     o->stride = static_cast<std::size_t>(*stride);
                     RunSummary s = runSequence(*o);

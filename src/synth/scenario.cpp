@@ -179,7 +179,7 @@ StreetLayout streetLayoutFor(const PlanarMotion& m) {
 }
 
 void requireOption(bool ok, const std::string& option, const std::string& problem) {
-  if (!ok) throw Error("synth option " + option + ": " + problem);
+  if (!ok) throw Error(option + ": " + problem);
 }
 
 }  // namespace

@@ -53,6 +53,12 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --windows 5-x" + o, "--windows"},          {"demo --frames 40 --windows 5-400" + o, "--windows"},
       {"demo --start -3" + o, "--start"},               {"demo --start 425" + o, "--start"},
       {"demo --scenario spin --start 400" + o, "--start"},
+      // the values the defaults stand for ("not given") are refused when given
+      {"demo --blur -1" + o, "--blur"},                 {"demo --noise -1" + o, "--noise"},
+      {"demo --rate 0" + o, "--rate"},                  {"demo --frames 0" + o, "--frames"},
+      {"demo --scenario pioneer --burst-frames 40" + o, "--burst-frames"},
+      {"demo --scenario spin --burst-ramp 5" + o, "--burst-ramp"},
+      {"demo --texture wood" + o, "--texture"},         {"demo --exposure 2" + o, "--exposure"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);

@@ -332,6 +332,25 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
        "--synthesized-weight"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight x" + o,
        "--synthesized-weight"},
+      // every interpolation option, and the values the parser once took for "not given" (-1)
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight -1" + o,
+       "--synthesized-weight"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --interp bogus" + o, "--interp"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --interpolator bogus" + o,
+       "--interpolator"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --beta -1" + o, "--beta"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --beta 0" + o, "--beta"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --beta-per-second -1" + o,
+       "--beta-per-second"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-interp -1" + o, "--max-interp"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-interp 99" + o, "--max-interp"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --allow-keyframes maybe" + o,
+       "--allow-keyframes"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings +
+           "' --interpolator sepconv --model /nonexistent.onnx" + o,
+       "/nonexistent.onnx"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-frames -1" + o, "--max-frames"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-frames 0" + o, "--max-frames"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);
