@@ -43,7 +43,7 @@ void LocalMappingOptions::validate() const {
 }
 
 LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded, const LocalMappingOptions& options)
-    : map_(map), mono_(options.mono), options_(options), rgbd_(rgbd), threaded_(threaded) {
+    : map_(map), options_(options), rgbd_(rgbd), threaded_(threaded) {
   options_.validate();
   if (threaded_) thread_ = std::thread([this] { worker(); });
 }
@@ -244,9 +244,9 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
   const double mb = kf->rig->bf / cam.fx;
   const Matrix34d P1 = projectionMatrix(K, T1);
   int created = 0;
-  const bool guarded = !rgbd_ && mono_.enabled;
+  const bool guarded = !rgbd_ && options_.mono.enabled;
   const double medianDepth1 = guarded ? kf->sceneMedianDepth() : -1.0;
-  const double cosRotationPair = std::cos(mono_.rotationPairMinParallaxDeg * M_PI / 180.0);
+  const double cosRotationPair = std::cos(options_.mono.rotationPairMinParallaxDeg * M_PI / 180.0);
 
   struct Candidate {
     int i, j;
@@ -265,9 +265,9 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       float median2 = kf2->sceneMedianDepth();
       if (median2 <= 0 || baseline / median2 < 0.01) continue;
       const double ratio = baseline / median2;
-      if (guarded && ratio < mono_.rotationPairRatio) {
+      if (guarded && ratio < options_.mono.rotationPairRatio) {
         const double angle = rotationAngle(kf->T_cw.R * kf2->T_cw.R.transpose());
-        rotationPair = angle > mono_.rotationDominance * ratio;
+        rotationPair = angle > options_.mono.rotationDominance * ratio;
       }
     }
     const double cosMinParallax = rotationPair ? cosRotationPair : 0.9998;
@@ -345,7 +345,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (stereo2) cosStereo2 = std::cos(2.0 * std::atan2(mb / 2.0, kf2->depth[j]));
       const double cosStereo = std::min(cosStereo1, cosStereo2);
       Eigen::Vector3d X;
-      if (rotationPair && mono_.depthPriorForLowParallax && cosRays >= cosMinParallax && cosRays > 0 &&
+      if (rotationPair && options_.mono.depthPriorForLowParallax && cosRays >= cosMinParallax && cosRays > 0 &&
           medianDepth1 > 0) {
         X = T1.inverse() * (xn1 * medianDepth1);  // too little parallax for a depth: the keyframe's median
       } else if (cosRays < cosStereo && cosRays > 0 && (stereo1 || stereo2 || cosRays < cosMinParallax)) {
@@ -376,12 +376,12 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
       candidates.push_back({i, j, X, X1.z()});
     }
-    if (rotationPair && mono_.pairDepthConsistency > 0 && medianDepth1 > 0 && candidates.size() >= 5) {
+    if (rotationPair && options_.mono.pairDepthConsistency > 0 && medianDepth1 > 0 && candidates.size() >= 5) {
       std::vector<double> depths;
       for (const Candidate& c : candidates) depths.push_back(c.depth1);
       std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
       const double m = depths[depths.size() / 2];
-      if (m < medianDepth1 / mono_.pairDepthConsistency || m > medianDepth1 * mono_.pairDepthConsistency) {
+      if (m < medianDepth1 / options_.mono.pairDepthConsistency || m > medianDepth1 * options_.mono.pairDepthConsistency) {
         std::lock_guard lock(statsMutex_);
         stats_.pairsRejected++;
         continue;

@@ -102,7 +102,6 @@ class LocalMapping {
   void cullKeyFrames(KeyFrame* kf);
 
   Map& map_;
-  MonocularTriangulationOptions mono_;
   LocalMappingOptions options_;
   bool rgbd_;
   bool threaded_;

@@ -367,7 +367,7 @@ TEST(InterpolationSlam, MonocularStreetTurnAdaptiveTracksThrough) {
   const double path = pathLength(sc);
   std::printf("street-turns corner, monocular: %zu/90 tracked, %zu synthesized, ATE %.3f m over %.1f m\n",
               adaptive.tracked, adaptive.synthesized, ate.stats.rmse, path);
-  EXPECT_LT(ate.stats.rmse, 0.01 * path);
+  EXPECT_LT(ate.stats.rmse, 0.003 * path);  // measured 0.116 m over 79.1 m (0.15 %)
 }
 
 TEST(InterpolationSlam, MonocularBlurredCornerKeepsItsScale) {
