@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include "util/error.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -56,5 +58,14 @@ std::string readText(const fs::path& path) {
 }
 
 fs::path sharedDataDir() { return fs::path(INTERPSLAM_SHARED_DIR) / "data"; }
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 }  // namespace interpslam::test

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the test programs.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace interpslam::test {
@@ -27,6 +28,9 @@ CommandResult runCli(const std::string& args);
 
 void writeText(const std::filesystem::path& path, const std::string& text);
 std::string readText(const std::filesystem::path& path);
+
+// The message of the interpslam::Error that f throws ("" when it throws none).
+std::string errorOf(const std::function<void()>& f);
 
 // ../shared/data beside the checkout (may not exist: realdata tests skip then).
 std::filesystem::path sharedDataDir();

@@ -10,30 +10,19 @@
 #include <tbb/parallel_for.h>
 
 #include "util/error.hpp"
+#include "util/splitmix64.hpp"
 
 namespace interpslam {
 
 namespace {
 
-// splitmix64: tiny, well-mixed, fully specified integer PRNG.
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, 1), exact (53-bit integer / 2^53).
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-  // Approximately N(0, 1): Irwin-Hall sum of 12 uniforms. Only additions, so it is bit-identical
-  // everywhere (no libm).
-  double gaussian() {
-    double s = 0.0;
-    for (int i = 0; i < 12; ++i) s += uniform();
-    return s - 6.0;
-  }
-};
+// Approximately N(0, 1): Irwin-Hall sum of 12 uniforms. Only additions, so it is bit-identical
+// everywhere (no libm).
+double gaussian(SplitMix64& rng) {
+  double s = 0.0;
+  for (int i = 0; i < 12; ++i) s += rng.uniform();
+  return s - 6.0;
+}
 
 std::array<OrbTestPair, 256> makePattern() {
   // BRIEF's G II: both points i.i.d. Gaussian around the centre, sigma^2 = S^2 / 25 (S = 31).
@@ -43,8 +32,8 @@ std::array<OrbTestPair, 256> makePattern() {
   auto roundHalfAway = [](double v) { return static_cast<int>(v < 0 ? v - 0.5 : v + 0.5); };
   auto drawPoint = [&](int& x, int& y) {
     for (;;) {
-      x = roundHalfAway(kSigma * rng.gaussian());
-      y = roundHalfAway(kSigma * rng.gaussian());
+      x = roundHalfAway(kSigma * gaussian(rng));
+      y = roundHalfAway(kSigma * gaussian(rng));
       if (x * x + y * y <= kRadius2) return;
     }
   };

@@ -13,6 +13,7 @@
 #include "features/descriptor_distance.hpp"
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
+#include "util/splitmix64.hpp"
 
 namespace interpslam {
 
@@ -27,18 +28,7 @@ constexpr std::size_t kBinaryRecord = 4 + 1 + kDescriptorBytes + 8;
 
 using Descriptor = std::array<uint8_t, kDescriptorBytes>;
 
-// splitmix64: a tiny generator with a fixed algorithm, so a seed trains the same tree with any
-// standard library (std:: distributions are implementation-defined).
-struct Rng {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  uint64_t below(uint64_t n) { return next() % n; }  // the modulo bias is irrelevant here
-};
+using Rng = SplitMix64;  // a fixed algorithm: a seed trains the same tree with any standard library
 
 struct Clustering {
   std::vector<Descriptor> centroids;

@@ -10,20 +10,12 @@
 #include "util/error.hpp"
 
 using namespace interpslam;
+using interpslam::test::errorOf;
 using interpslam::test::TempDir;
 using interpslam::test::writeText;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const char* kMinimalSettings =
     "%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 501.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n";

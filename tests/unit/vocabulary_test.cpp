@@ -18,6 +18,7 @@
 #include "vocabulary/keyframe_database.hpp"
 
 using namespace interpslam;
+using interpslam::test::errorOf;
 using interpslam::test::readText;
 using interpslam::test::runCli;
 using interpslam::test::TempDir;
@@ -25,15 +26,6 @@ using interpslam::test::writeText;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 cv::Mat randomDescriptors(int n, std::mt19937& rng) {
   cv::Mat d(n, 32, CV_8U);
