@@ -43,6 +43,7 @@ struct DemoOptions {
   double exposure = 0.5;
   int burstFrames = 0, burstOnset = 40, burstRamp = 0;  // spin's sustained bursts
   std::string texture = "colourful";
+  double roomScale = 1.0;
   bool threaded = false;
   std::string allowKeyframes;  // yes|no; empty: the settings' default
   std::string fallback = "sturdy";
@@ -145,6 +146,7 @@ int runDemo(const DemoOptions& o) {
     so.burstOnset = o.burstOnset;
     so.burstRamp = o.burstRamp;
     so.texture = parseRoomTexture(o.texture);
+    so.roomScale = o.roomScale;
     Scenario scenario(kind, so);
     if (scenario.frames() < 30)
       throw Error("--start: leaves " + std::to_string(scenario.frames()) + " frames, the demo needs at least 30");
@@ -326,6 +328,8 @@ void addDemoCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--texture", o->texture,
                   "room scenarios: colourful (dense saturated shapes, the default) or plain (painted walls, faint "
                   "shading, sparse shapes)");
+  app->add_option("--room-scale", o->roomScale,
+                  "room scenarios: the room's width and length times this, 0.5..4 (default 1: 6 x 5 m)");
   app->add_option("--burst-ramp", o->burstRamp,
                   "spin with --burst-frames: frames over which each burst's rate ramps up (default 0: sudden)");
   app->add_flag("--threaded", o->threaded,

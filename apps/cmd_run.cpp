@@ -41,6 +41,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--mono-guards", o->monoGuards,
                   "yes|no: monocular scale guards (rotation-dominant keyframe pairs, keyframe spacing while "
                   "rotating; default yes); no: ORB-SLAM2's rules exactly");
+  app->add_option("--far-points", o->farPoints,
+                  "yes|no: RGB-D keyframes take points beyond ThDepth until they hold 300, and a keyframe is made "
+                  "when fewer than 100 points with a depth are tracked (default yes); no: ORB-SLAM2's rules exactly");
   app->add_flag("--depth-check", o->depthCheck,
                 "Monocular runs on a dataset with depth: compare each new keyframe's point depths with the "
                 "measured depth (its scale, map units per metre, in stats.json and the summary)");

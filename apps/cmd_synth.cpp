@@ -26,6 +26,7 @@ struct SynthArgs {
   double start = 0.0;
   int burstFrames = 0, burstOnset = 40, burstRamp = 0;
   std::string texture = "colourful";
+  double roomScale = 1.0;
   std::string layout;
   bool quiet = false;
 };
@@ -68,6 +69,7 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   o.burstOnset = a.burstOnset;
   o.burstRamp = a.burstRamp;
   o.texture = parseRoomTexture(a.texture);
+  o.roomScale = a.roomScale;
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
   Scenario scenario(kind, o);
@@ -119,6 +121,8 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--texture", args->texture,
                   "room scenarios: colourful (dense saturated shapes, the default) or plain (painted walls, faint "
                   "shading, sparse shapes)");
+  app->add_option("--room-scale", args->roomScale,
+                  "room scenarios: the room's width and length times this, 0.5..4 (default 1: 6 x 5 m)");
   app->add_option("--burst-ramp", args->burstRamp,
                   "with --burst-frames: frames over which each burst's rate ramps up (default 0: a sudden onset)");
   app->add_option("--layout", args->layout, "tum | kitti (default: tum for room scenarios, kitti for street-turns)");

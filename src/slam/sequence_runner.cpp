@@ -104,6 +104,8 @@ RunSummary runSequence(const RunOptions& o) {
     throw Error("--realtime: needs local mapping on its own thread (not --sequential)");
   if (o.monoGuards != "yes" && o.monoGuards != "no")
     throw Error("--mono-guards: expected yes or no, got '" + o.monoGuards + "'");
+  if (o.farPoints != "yes" && o.farPoints != "no")
+    throw Error("--far-points: expected yes or no, got '" + o.farPoints + "'");
   if (o.fallback != "sturdy" && o.fallback != "orbslam2")
     throw Error("--fallback: expected sturdy or orbslam2, got '" + o.fallback + "'");
   if (o.synthesizedWeight && !(*o.synthesizedWeight > 0 && *o.synthesizedWeight <= 1))
@@ -121,6 +123,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.seed = o.seed;
   so.syntheticKeyFrames = allowKeyframes;
   so.monocularScaleGuards = o.monoGuards == "yes";
+  so.rgbdFarPoints = o.farPoints == "yes";
   so.synthesizedObservationWeight = synthesizedWeight;
   if (o.fallback == "orbslam2") {
     so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
@@ -267,6 +270,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"fps", s.fps},
       {"fallback", o.fallback},
       {"mono_guards", o.monoGuards == "yes"},
+      {"far_points", o.farPoints == "yes"},
       {"realtime", o.realtime},
       {"interpolation",
        {{"policy", s.policy},

@@ -49,6 +49,8 @@ struct RunOptions {
   // Monocular scale guards (SystemOptions::monocularScaleGuards): "yes" (default) or "no"
   // (ORB-SLAM2's keyframe and triangulation rules exactly)
   std::string monoGuards = "yes";
+  // RGB-D keyframes beyond ThDepth (SystemOptions::rgbdFarPoints): "yes" (default) or "no" (ORB-SLAM2's rules)
+  std::string farPoints = "yes";
   // LocalMappingOptions::synthesizedObservationWeight (unset: Interpolation.synthesizedWeight of the
   // settings, else the default)
   std::optional<double> synthesizedWeight;

@@ -36,6 +36,7 @@ System::System(const Settings& settings, const SystemOptions& options)
   to.referencePnP = options.referencePnP;
   to.relocalizeAtOnce = options.relocalizeAtOnce;
   if (!options.monocularScaleGuards) to.monoRotationKeyFrameGap = 0;
+  if (!options.rgbdFarPoints) to.rgbdKeyFrameMinPoints = to.rgbdMinTrackedWithDepth = 0;
   to.afterSynthesized = options.afterSynthesized.value_or(options.rgbd ? AfterSynthesized::Union : AfterSynthesized::LastReal);
   tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
 }

@@ -26,6 +26,9 @@ struct SystemOptions {
   // Monocular scale guards (MonocularTriangulationOptions, TrackingOptions::monoRotationKeyFrameGap);
   // false: ORB-SLAM2's rules exactly
   bool monocularScaleGuards = true;
+  // RGB-D keyframes beyond ThDepth (TrackingOptions::rgbdKeyFrameMinPoints, rgbdMinTrackedWithDepth);
+  // false: ORB-SLAM2's rules exactly
+  bool rgbdFarPoints = true;
   // LocalMappingOptions::synthesizedObservationWeight
   double synthesizedObservationWeight = LocalMappingOptions{}.synthesizedObservationWeight;
 };

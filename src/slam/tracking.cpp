@@ -629,17 +629,19 @@ bool Tracking::needNewKeyFrame() const {
     refMatches = referenceKF_ ? referenceKF_->trackedPoints(minObs) : 0;
   }
   const bool idle = mapper_.acceptsKeyFrames();
-  int trackedClose = 0, nonTrackedClose = 0;
+  int trackedClose = 0, nonTrackedClose = 0, trackedDepth = 0, nonTrackedDepth = 0;
   if (options_.rgbd) {
     for (int i = 0; i < current_.size(); ++i) {
-      float d = current_.depth[i];
-      if (d > 0 && d < rig_.closeDepth) {
-        if (current_.points[i] && !current_.outlier[i]) ++trackedClose;
-        else ++nonTrackedClose;
-      }
+      const float d = current_.depth[i];
+      if (d <= 0) continue;
+      const bool tracked = current_.points[i] && !current_.outlier[i];
+      (tracked ? trackedDepth : nonTrackedDepth)++;
+      if (d < rig_.closeDepth) (tracked ? trackedClose : nonTrackedClose)++;
     }
   }
-  const bool needClose = options_.rgbd && trackedClose < 100 && nonTrackedClose > 70;
+  // ORB-SLAM2's close-point rule, and the same at any depth (TrackingOptions::rgbdMinTrackedWithDepth)
+  const bool needClose = options_.rgbd && ((trackedClose < 100 && nonTrackedClose > 70) ||
+                                           (trackedDepth < options_.rgbdMinTrackedWithDepth && nonTrackedDepth > 70));
   double thRefRatio = options_.rgbd ? 0.75 : 0.9;
   if (nKFs < 2) thRefRatio = 0.4;
   const bool c1a = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(maxFrames_);
@@ -667,7 +669,7 @@ void Tracking::createNewKeyFrame() {
     for (int i = 0; i < current_.size(); ++i)
       if (current_.depth[i] > 0) byDepth.emplace_back(current_.depth[i], i);
     std::sort(byDepth.begin(), byDepth.end());
-    int nPoints = 0;
+    int nPoints = 0, nMapped = 0;
     for (const auto& [d, i] : byDepth) {
       MapPoint* mp = current_.points[i];
       bool create = !mp || mp->bad || mp->observations.empty();
@@ -688,7 +690,10 @@ void Tracking::createNewKeyFrame() {
         }
       }
       ++nPoints;
-      if (d > rig_.closeDepth && nPoints > 100) break;
+      if (kf->points[i]) ++nMapped;
+      // ORB-SLAM2: every point closer than ThDepth, beyond it until 100 are counted; and here until
+      // the keyframe holds rgbdKeyFrameMinPoints map points
+      if (d > rig_.closeDepth && nPoints > 100 && nMapped >= options_.rgbdKeyFrameMinPoints) break;
     }
   }
   lastKeyFrameMedianDepth_ = kf->sceneMedianDepth();

@@ -64,6 +64,19 @@ struct TrackingOptions {
   // against the last with no baseline; README "Monocular scale").
   int monoRotationKeyFrameGap = 3;
   double monoTranslationRatio = 0.02;
+  // RGB-D where the scene lies beyond ThDepth (walls 4-9 m away; README "Sustained fast rotation").
+  // ORB-SLAM2 gives a new keyframe a point for every keypoint closer than ThDepth but, beyond it,
+  // only until 100 keypoints are counted, and asks for a keyframe when fewer than 100 close points
+  // are tracked. With far walls a fast turn then adds about 100 points a keyframe, and keyframes
+  // stop once the reference keyframe's points are too young to count (seen by < 3 keyframes), so
+  // the map falls behind the camera turning into unseen space (measured: sustained bursts of 0.10
+  // rad/frame in a room twice as wide, every policy lost 15-30 frames into each burst). Here a new
+  // keyframe also takes far points, nearest first, until it holds this many map points (0: ORB-SLAM2's
+  // rule; where the frame tracks that many already, nothing changes)...
+  int rgbdKeyFrameMinPoints = 300;
+  // ... and a keyframe is needed when fewer than this many map points with a depth are tracked while
+  // more than 70 keypoints with a depth are not: ORB-SLAM2's close-point rule at any depth (0: off).
+  int rgbdMinTrackedWithDepth = 100;
 };
 
 // What happened to one frame.

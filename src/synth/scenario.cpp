@@ -237,6 +237,10 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
                 "expected colourful or plain");
   requireOption(o.texture == TextureStyle::Colourful || kind != ScenarioKind::StreetTurns, "--texture",
                 "applies to the room scenarios only");
+  requireOption(std::isfinite(o.roomScale) && o.roomScale >= 0.5 && o.roomScale <= 4, "--room-scale",
+                "must be in 0.5..4 (times the 6 x 5 m room)");
+  requireOption(o.roomScale == 1.0 || kind != ScenarioKind::StreetTurns, "--room-scale",
+                "applies to the room scenarios only");
   const bool sustained = o.burstFrames > 0;
   requireOption(!sustained || kind == ScenarioKind::Spin, "--burst-frames", "applies to the spin scenario only");
   requireOption(sustained || (o.burstOnset == 40 && o.burstRamp == 0), o.burstRamp ? "--burst-ramp" : "--burst-onset",
@@ -286,6 +290,10 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   }
   RoomLayout room;
   room.textures = o.texture;
+  room.xMin *= o.roomScale;
+  room.xMax *= o.roomScale;
+  room.zMin *= o.roomScale;
+  room.zMax *= o.roomScale;
   scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
                                                 : buildRoomScene(o.seed, room));
 }

@@ -70,6 +70,10 @@ struct ScenarioOptions {
   // room scenarios: the surfaces' texture style (colourful: dense saturated shapes; plain: painted
   // walls with faint shading and a few sparse shapes, far fewer corners)
   TextureStyle texture = TextureStyle::Colourful;
+  // room scenarios: the room's width and length (6 x 5 m) times this (0.5..4); the camera path and
+  // the ceiling height stay. At 2 most walls lie beyond an RGB-D camera's ThDepth (3.1 m for TUM
+  // settings), where keyframes add fewer points (README "Sustained fast rotation").
+  double roomScale = 1.0;
 };
 
 // "colourful" | "plain" (the room texture styles a scenario can use)

@@ -58,7 +58,7 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --rate 0" + o, "--rate"},                  {"demo --frames 0" + o, "--frames"},
       {"demo --scenario pioneer --burst-frames 40" + o, "--burst-frames"},
       {"demo --scenario spin --burst-ramp 5" + o, "--burst-ramp"},
-      {"demo --texture wood" + o, "--texture"},         {"demo --exposure 2" + o, "--exposure"},
+      {"demo --texture wood" + o, "--texture"},         {"demo --room-scale 0" + o, "--room-scale"},         {"demo --exposure 2" + o, "--exposure"},
   };
   for (const auto& c : cases) {
     auto r = runCli(c.args);

@@ -7,6 +7,13 @@
 #include <map>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
+#include "eval/ate.hpp"
+#include "io/trajectory.hpp"
+#include "synth/sequence_writer.hpp"
+#include "test_support.hpp"
+
 #include "slam/interpolating_tracker.hpp"
 #include "slam_support.hpp"
 
@@ -242,6 +249,57 @@ TEST(InterpolationSlam, SustainedBurstAdaptiveTracksThroughAndBeatsOff) {
   EXPECT_GT(adaptive.synthesized, 40u) << "the burst is carried by synthesized frames";
   EXPECT_TRUE(off.tracked <= static_cast<std::size_t>(0.95 * sc.frames()) || ateAdaptive <= 0.7 * ateOff)
       << "off " << off.tracked << " tracked, ATE " << ateOff << " m; adaptive ATE " << ateAdaptive << " m";
+}
+
+TEST(InterpolationSlam, SustainedBurstInAWideRoomKeepsTheMapGrowing) {
+  // The same kind of burst (40 frames at 0.10 rad/frame, 230 degrees, plain textures, blur, noise)
+  // in a room twice as wide (--room-scale 2: most walls beyond ThDepth, 3.1 m), through the PNG
+  // files and `run --sequential`. With ORB-SLAM2's RGB-D keyframe rules (--far-points no) a keyframe
+  // adds about 100 points there and keyframes stop while the reference keyframe's points are young,
+  // so the map falls behind the turn and every policy is lost 15-30 frames into the burst (measured:
+  // off lost from frame 69, adaptive from 53, 79/110 each, a reset). With the far points both track
+  // every frame and adaptive's ATE is below off's (measured 0.0166 vs 0.0213 m).
+  ScenarioOptions o;
+  o.burstFrames = 40;
+  o.rate = 0.10;
+  o.texture = TextureStyle::Plain;
+  o.roomScale = 2.0;
+  o.frames = 110;
+  o.blurSamples = 3;
+  o.exposure = 1.0 / 3.0;
+  o.noiseSigma = 2.0;
+  o.seed = 1;
+  Scenario sc(ScenarioKind::Spin, o);
+  TempDir dir("wide-room");
+  writeSequence(sc, dir / "seq", SequenceLayout::Tum);
+  struct Run {
+    int tracked = 0, resets = 0;
+    double ate = 0;
+  };
+  auto run = [&](const std::string& policy, const std::string& farPoints) {
+    const std::filesystem::path out = dir / (policy + "-" + farPoints);
+    auto r = runCli("run --dataset '" + (dir / "seq").string() + "' --settings '" + (dir / "seq" / "settings.yaml").string() +
+                    "' --out '" + out.string() + "' --sequential --quiet --interp " + policy + " --far-points " + farPoints);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    const auto stats = nlohmann::json::parse(readText(out / "stats.json"));
+    Run x;
+    x.tracked = stats["tracked"].get<int>();
+    x.resets = stats["resets"].get<int>();
+    x.ate = computeAte(readTrajectory(dir / "seq" / "groundtruth.txt"), readTrajectory(out / "trajectory.txt"),
+                       AlignMode::Se3)
+                .stats.rmse;
+    std::printf("wide room, burst 0.10 rad/frame, %s, far points %s: %d/%d tracked, %d resets, ATE %.4f m\n",
+                policy.c_str(), farPoints.c_str(), x.tracked, sc.frames(), x.resets, x.ate);
+    return x;
+  };
+  const Run off = run("off", "yes"), adaptive = run("adaptive", "yes"), orbslam2Rules = run("adaptive", "no");
+  for (const Run& r : {off, adaptive}) {
+    EXPECT_GE(r.tracked, static_cast<int>(0.99 * sc.frames()));
+    EXPECT_EQ(r.resets, 0);
+  }
+  EXPECT_LE(adaptive.ate, off.ate);
+  EXPECT_LE(orbslam2Rules.tracked, static_cast<int>(0.9 * sc.frames()))
+      << "with ORB-SLAM2's rules the map falls behind the turn (the case the far points fix)";
 }
 
 TEST(InterpolationSlam, PaperBeatsOffOnARampedOnset) {

@@ -229,6 +229,16 @@ TEST_F(RunCli, MonoGuardsNoIsRecorded) {
   EXPECT_FALSE(nlohmann::json::parse(readText(out / "stats.json"))["mono_guards"].get<bool>());
 }
 
+TEST_F(RunCli, FarPointsNoIsRecorded) {
+  TempDir out;
+  auto ok = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                   "' --out '" + out.path().string() + "' --sequential --quiet --max-frames 5 --far-points no");
+  ASSERT_EQ(ok.exitCode, 0) << ok.output;
+  const auto stats = nlohmann::json::parse(readText(out / "stats.json"));
+  EXPECT_FALSE(stats["far_points"].get<bool>());
+  EXPECT_TRUE(stats["mono_guards"].get<bool>());
+}
+
 TEST_F(RunCli, SynthesizedWeightComesFromTheOptionTheSettingsOrTheDefault) {
   TempDir out;
   auto weightOf = [&](const std::string& extra, const fs::path& settings) {
@@ -326,6 +336,8 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
        "--depth-check"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --mono-guards maybe" + o,
        "--mono-guards"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --far-points maybe" + o,
+       "--far-points"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight 0" + o,
        "--synthesized-weight"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --synthesized-weight 1.5" + o,

@@ -302,6 +302,35 @@ TEST(SynthRender, PlainTexturesHaveFarFewerCorners) {
   EXPECT_THROW(parseRoomTexture("wood"), Error);
 }
 
+TEST(SynthRender, RoomScaleMovesTheWallsOut) {
+  // --room-scale 2: the same camera path in a room twice as wide and long, so the median depth of a
+  // frame roughly doubles and most of it lies beyond a TUM camera's ThDepth (3.1 m)
+  ScenarioOptions o;
+  o.frames = 2;
+  const Scenario normal(ScenarioKind::Spin, o);
+  o.roomScale = 2.0;
+  const Scenario wide(ScenarioKind::Spin, o);
+  auto medianDepth = [](const cv::Mat& d) {
+    std::vector<float> v;
+    for (int r = 0; r < d.rows; ++r)
+      for (int c = 0; c < d.cols; ++c)
+        if (d.at<float>(r, c) > 0) v.push_back(d.at<float>(r, c));
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const float m1 = medianDepth(normal.renderFrame(0).depth), m2 = medianDepth(wide.renderFrame(0).depth);
+  std::printf("median depth: room scale 1 %.2f m, 2 %.2f m\n", m1, m2);
+  EXPECT_GT(m2, 1.6 * m1);
+  EXPECT_GT(m2, 3.1f);
+  EXPECT_LT(m1, 3.1f);
+  for (double bad : {0.4, 4.5, std::nan("")}) {
+    o.roomScale = bad;
+    EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error) << bad;
+  }
+  o.roomScale = 2.0;
+  EXPECT_THROW(Scenario(ScenarioKind::StreetTurns, o), Error);
+}
+
 TEST(SynthScenario, StartSkipsTheBeginningOfTheScript) {
   // frame 0 of a scenario started at 100 is frame 100 of the whole script, and so on; the default
   // frame count is what is left of the script
@@ -725,6 +754,8 @@ TEST(SynthCli, BadValuesAreOneLineErrors) {
                         Case{"synth spin --out " + out + " --burst-onset 10", "--burst-onset"},
                         Case{"synth spin --out " + out + " --burst-frames 40 --burst-ramp -2", "--burst-ramp"},
                         Case{"synth spin --out " + out + " --texture wood", "--texture"},
+                        Case{"synth spin --out " + out + " --room-scale 9", "--room-scale"},
+                        Case{"synth street-turns --out " + out + " --room-scale 2", "--room-scale"},
                         Case{"synth street-turns --out " + out + " --texture plain", "--texture"}}) {
     auto r = test::runCli(c.args);
     EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
