@@ -24,6 +24,34 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Ceres 2 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+
+# Sanitizers for every project target (libraries, the CLI, tests, benchmarks): "address,undefined"
+# or "thread" (empty: none). UB halts at its first report (-fno-sanitize-recover); frame pointers
+# and line tables (-g1: function names, files and lines, no variables) give readable stacks.
+# -O1 -g1 instead of -O2 -g: measured on 2 cores, geometry/two_view.cpp with address,undefined
+# takes 180 s of CPU at -O2 -g and 98 s at -O1 -g1 (32 s without sanitizers), unit/eval_test.cpp
+# 111 s and 51 s. `make test-asan` / `make test-tsan` build with it into build-asan/ and
+# build-tsan/ (README "Tests").
+set(INTERPSLAM_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread (empty: none)")
+if(INTERPSLAM_SANITIZE)
+  string(REPLACE "," ";" interpslam_sanitizers "${INTERPSLAM_SANITIZE}")
+  foreach(s ${interpslam_sanitizers})
+    if(NOT s MATCHES "^(address|undefined|leak|thread)$")
+      message(FATAL_ERROR "INTERPSLAM_SANITIZE: unknown sanitizer '${s}' (address, undefined, leak, thread)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST interpslam_sanitizers AND ("address" IN_LIST interpslam_sanitizers OR
+                                                  "leak" IN_LIST interpslam_sanitizers))
+    message(FATAL_ERROR "INTERPSLAM_SANITIZE: thread cannot be combined with address or leak")
+  endif()
+  set(interpslam_sanitize_flags -fsanitize=${INTERPSLAM_SANITIZE} -fno-omit-frame-pointer -O1 -g1)
+  if("undefined" IN_LIST interpslam_sanitizers)
+    list(APPEND interpslam_sanitize_flags -fno-sanitize-recover=all)
+  endif()
+  add_compile_options(${interpslam_sanitize_flags})
+  add_link_options(-fsanitize=${INTERPSLAM_SANITIZE})
+  message(STATUS "interpslam: sanitizers ${INTERPSLAM_SANITIZE}")
+endif()
 # x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since 2009): the Hamming distance of ORB
 # descriptors is a popcount, which baseline x86-64 turns into a slow library call.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

@@ -5,7 +5,8 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Unix Makefiles")
 CTEST_ARGS ?=
 
-.PHONY: all deps configure build demo test test-unit test-e2e test-realdata bench clean
+.PHONY: all deps configure build demo test test-unit test-e2e test-realdata bench clean \
+        build-asan build-tsan test-asan test-tsan
 
 all: build
 
@@ -38,6 +39,51 @@ test-realdata: build
 
 bench: build
 	@for b in $(BUILD)/bench/*_bench; do [ -x "$$b" ] && "$$b"; done
+
+# --- sanitizers (README "Tests"): each in its own folder, Release (-O2) plus -g, only the targets
+# its test subset needs, no benchmarks. Not yet in CI (.ci/run runs `make test` only).
+ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+SAN_CMAKE = -G "$(GENERATOR)" -DCMAKE_BUILD_TYPE=Release -DINTERPSLAM_BENCH=OFF
+UNIT_TARGETS := $(patsubst tests/unit/%_test.cpp,unit_%,$(wildcard tests/unit/*_test.cpp))
+# ASan+UBSan: every unit test, and the e2e tests that are short (the CLI's eval and error
+# handling, the readers, snapshot/restore, a corrupt image midway); `make test-asan ASAN_E2E=.`
+# runs every e2e test built here (all pass; about 12 more minutes on 2 cores).
+ASAN_TARGETS := interpslam_cli $(UNIT_TARGETS) e2e_slam e2e_run_cli e2e_eval_cli e2e_synth_readers \
+                sanitizer_check_address sanitizer_check_undefined
+ASAN_E2E ?= ^(EvalCli\..*|SynthReaders\..*|SlamE2E\.(RestoringASnapshotTakesOutTheKeyFramesMadeSince|ADeferredKeyFrameIsMadeOnlyWhenCommitted)|RunCli\.(CorruptImageMidwayFailsCleanly|FallbackOrbSlam2IsRecorded))$$
+export ASAN_OPTIONS ?= halt_on_error=1:detect_leaks=1
+export UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
+# TSan: the tests that run tracking and local mapping on two threads. Pinned to one CPU: oneTBB
+# sizes its pool from the affinity mask, so TBB (ours and OpenCV's parallel_for) starts no worker
+# threads; its task handoff happens inside the uninstrumented libtbb, invisible to TSan, and would
+# make every parallel_for a false report. Tracking and local mapping keep their two threads (TSan
+# finds races by happens-before, not by timing).
+TSAN_TARGETS := interpslam_cli e2e_slam e2e_run_cli sanitizer_check_thread
+TSAN_TESTS ?= ^(SlamE2E\.ThreadedLocalMappingTracksToo|RunCli\.RealtimeFeedsFramesAtTheirTimestamps)$$
+TSAN_CPU = $(shell taskset -cp $$$$ 2>/dev/null | sed -E 's/.*: *([0-9]+).*/\1/')
+TSAN_PIN ?= $(if $(TSAN_CPU),taskset -c $(TSAN_CPU))
+export TSAN_OPTIONS ?= halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$(CURDIR)/tests/sanitizers/tsan.supp
+
+$(ASAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_BUILD) $(SAN_CMAKE) -DINTERPSLAM_SANITIZE=address,undefined
+
+$(TSAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(TSAN_BUILD) $(SAN_CMAKE) -DINTERPSLAM_SANITIZE=thread
+
+build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS) --target $(ASAN_TARGETS)
+
+build-tsan: deps $(TSAN_BUILD)/CMakeCache.txt
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
+
+test-asan: build-asan
+	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -L '^(unit|sanitizer)$$'
+	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -L '^e2e$$' -R '$(ASAN_E2E)'
+
+test-tsan: build-tsan
+	cd $(TSAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure -j $(JOBS) -L '^sanitizer$$'
+	cd $(TSAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure -j $(JOBS) -L '^e2e$$' -R '$(TSAN_TESTS)'
 
 clean:
 	rm -rf $(BUILD)

@@ -30,3 +30,26 @@ foreach(label unit e2e realdata)
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+
+# With INTERPSLAM_SANITIZE: per enabled sanitizer a program with a deliberate bug of its kind
+# (tests/sanitizers/<kind>_check.cpp), label `sanitizer`. The test passes only when the sanitizer's
+# own report appears, so a build whose sanitizer does not instrument (or whose runtime is missing)
+# fails here instead of passing every other test silently.
+if(INTERPSLAM_SANITIZE)
+  set(expect_address "ERROR: AddressSanitizer: heap-buffer-overflow")
+  set(expect_undefined "runtime error: signed integer overflow")
+  set(expect_thread "WARNING: ThreadSanitizer: data race")
+  foreach(kind ${interpslam_sanitizers})
+    if(DEFINED expect_${kind})
+      add_executable(sanitizer_check_${kind} ${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/${kind}_check.cpp)
+      target_link_libraries(sanitizer_check_${kind} PRIVATE Threads::Threads)
+      if(kind STREQUAL "address")
+        # UBSan's object-size check would report this overflow first (and halt): leave it to ASan
+        target_compile_options(sanitizer_check_${kind} PRIVATE -fno-sanitize=undefined)
+      endif()
+      add_test(NAME sanitizer_check_${kind} COMMAND sanitizer_check_${kind})
+      set_tests_properties(sanitizer_check_${kind} PROPERTIES LABELS sanitizer TIMEOUT 60
+                           PASS_REGULAR_EXPRESSION "${expect_${kind}}")
+    endif()
+  endforeach()
+endif()

@@ -155,12 +155,14 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
     more = !queue_.empty();
   }
   if (!more) {
+    bool enoughKeyFrames = false;
     {
       std::unique_lock lock(map_.mutex());
       searchInNeighbors(kf);
+      enoughKeyFrames = map_.numKeyFrames() > 2;  // under the lock: tracking adds keyframes on its thread
     }
     abortBA_ = false;
-    if (map_.numKeyFrames() > 2) {
+    if (enoughKeyFrames) {
       auto tb = std::chrono::steady_clock::now();
       std::vector<KeyFrame*> local;
       {

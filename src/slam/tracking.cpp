@@ -88,7 +88,10 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
       r.tracked = true;
       r.T_cw = current_.T_cw;
       r.inliers = current_.countTrackedPoints();
-      relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+      {
+        std::shared_lock lock(map_.mutex());  // a keyframe's pose is local mapping's to move (map.hpp)
+        relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+      }
       last_ = current_;
       if (!synthetic) lastReal_ = current_;
     } else if (!options_.rgbd) {
@@ -145,13 +148,22 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     r.tracked = true;
     r.T_cw = current_.T_cw;
     lastKnownPose_ = current_.T_cw;
-    relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+    {
+      // the reference keyframe's pose is read under the map lock: local BA on the mapping thread
+      // writes it (found by ThreadSanitizer: a torn read gives the frame a wrong trajectory entry)
+      std::shared_lock lock(map_.mutex());
+      relative_.push_back({current_.id, timestamp, synthetic, referenceKF_, *current_.T_cw * referenceKF_->T_cw.inverse()});
+    }
   } else {
     if (state_ == TrackingState::Ok) lostSince_ = clock_;
     state_ = TrackingState::Lost;
     velocity_.reset();
     current_.T_cw.reset();
-    bool youngMap = map_.numKeyFrames() <= 5;
+    bool youngMap = false;
+    {
+      std::shared_lock lock(map_.mutex());  // local mapping culls keyframes on its thread
+      youngMap = map_.numKeyFrames() <= 5;
+    }
     bool rgbdGiveUp = options_.rgbd && clock_ >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
     if (allowReset_ && (youngMap || rgbdGiveUp)) {
       reset();
@@ -620,12 +632,14 @@ bool Tracking::trackLocalMap(FrameResult& r) {
 bool Tracking::needNewKeyFrame() const {
   if (mapper_.stopped()) return false;
   if (current_.synthetic && !options_.syntheticKeyFrames) return false;
-  const int nKFs = static_cast<int>(map_.numKeyFrames());
-  if (clock_ < lastRelocClock_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
-  int minObs = nKFs <= 2 ? 2 : 3;
-  int refMatches = 0;
+  int nKFs = 0, refMatches = 0;
   {
+    // the keyframe count under the map lock too: local mapping culls keyframes on its thread
+    // (found by ThreadSanitizer)
     std::shared_lock lock(map_.mutex());
+    nKFs = static_cast<int>(map_.numKeyFrames());
+    if (clock_ < lastRelocClock_ + static_cast<std::uint64_t>(maxFrames_) && nKFs > maxFrames_) return false;
+    const int minObs = nKFs <= 2 ? 2 : 3;
     refMatches = referenceKF_ ? referenceKF_->trackedPoints(minObs) : 0;
   }
   const bool idle = mapper_.acceptsKeyFrames();
@@ -703,6 +717,9 @@ void Tracking::createNewKeyFrame() {
 }
 
 Tracking::Snapshot Tracking::snapshot() const {
+  // the map's counters under its lock: local mapping creates points (triangulation) on its thread
+  // (found by ThreadSanitizer)
+  std::shared_lock lock(map_.mutex());
   return {last_,         lastReal_,          velocity_,          lastKnownPose_,    state_,          referenceKF_,
           lastKeyFrame_, lastKeyFrameClock_, lastRelocFrameId_, lastRelocClock_, lostSince_,
           clock_,        relative_.size(),   matchesInliers_,   map_.keyFramesCreated(),
