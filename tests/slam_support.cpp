@@ -16,7 +16,7 @@ SlamRun runSlam(const Scenario& scenario, bool rgbd, bool threaded, std::uint64_
   SystemOptions o;
   o.rgbd = rgbd;
   o.sequential = !threaded;
-  o.seed = seed;
+  o.tracking.seed = seed;
   System system(s, o);
   SlamRun run;
   run.groundTruth = scenario.groundTruth();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <shared_mutex>
+#include <sstream>
 
 #include "features/descriptor_distance.hpp"
 #include "features/orb_matcher.hpp"
@@ -35,11 +36,59 @@ Eigen::Matrix3d fundamental12(const KeyFrame& k1, const KeyFrame& k2) {
   return Kinv.transpose() * skew(t12) * R12 * Kinv;
 }
 
+// Chi-square bounds at 95% (reprojection errors in units of the keypoint level's sigma):
+constexpr double kChi2OneDof = 3.84;      // distance to an epipolar line
+constexpr double kChi2TwoDof = 5.991;     // a monocular reprojection (triangulation)
+constexpr double kChi2TwoDofFuse = 5.99;  // the same in fusion (ORB-SLAM2 rounds it there)
+constexpr double kChi2ThreeDof = 7.8;     // with the virtual right coordinate (RGB-D)
+// A point can be matched between 0.8 x its smallest and 1.2 x its largest distance (the scale
+// pyramid's range, as Frame::isInFrustum), and only from within 60 degrees of its mean view (cos 0.5).
+constexpr float kMinDistanceFactor = 0.8f, kMaxDistanceFactor = 1.2f;
+constexpr double kMinViewCos = 0.5;
+
+void check(bool ok, const char* field, const std::string& range, double value) {
+  if (!ok) {
+    std::ostringstream os;
+    os << "LocalMappingOptions::" << field << ": must be " << range << ", got " << value;
+    throw Error(os.str());
+  }
+}
+
 }  // namespace
 
 void LocalMappingOptions::validate() const {
-  if (!(synthesizedObservationWeight > 0 && synthesizedObservationWeight <= 1))
-    throw Error("synthesized observation weight must be in (0, 1], got " + std::to_string(synthesizedObservationWeight));
+  check(synthesizedObservationWeight > 0 && synthesizedObservationWeight <= 1, "synthesizedObservationWeight",
+        "in (0, 1]", synthesizedObservationWeight);
+  check(mono.rotationPairRatio >= 0, "mono.rotationPairRatio", "at least 0", mono.rotationPairRatio);
+  check(mono.rotationDominance >= 0, "mono.rotationDominance", "at least 0", mono.rotationDominance);
+  check(mono.rotationPairMinParallaxDeg >= 0 && mono.rotationPairMinParallaxDeg < 90,
+        "mono.rotationPairMinParallaxDeg", "in [0, 90) degrees", mono.rotationPairMinParallaxDeg);
+  check(mono.pairDepthConsistency == 0 || mono.pairDepthConsistency >= 1, "mono.pairDepthConsistency",
+        "0 (no check) or at least 1", mono.pairDepthConsistency);
+  check(recentPointMinFoundRatio >= 0 && recentPointMinFoundRatio <= 1, "recentPointMinFoundRatio",
+        "in [0, 1]", recentPointMinFoundRatio);
+  check(recentPointCheckAfter >= 0, "recentPointCheckAfter", "at least 0", recentPointCheckAfter);
+  check(recentPointKeepAfter >= 0, "recentPointKeepAfter", "at least 0", recentPointKeepAfter);
+  check(recentPointMaxObservationsRgbd >= 0, "recentPointMaxObservationsRgbd", "at least 0",
+        recentPointMaxObservationsRgbd);
+  check(recentPointMaxObservationsMono >= 0, "recentPointMaxObservationsMono", "at least 0",
+        recentPointMaxObservationsMono);
+  check(neighboursRgbd >= 1, "neighboursRgbd", "at least 1", neighboursRgbd);
+  check(neighboursMono >= 1, "neighboursMono", "at least 1", neighboursMono);
+  check(secondNeighbours >= 0, "secondNeighbours", "at least 0", secondNeighbours);
+  check(monoMinBaselineRatio >= 0, "monoMinBaselineRatio", "at least 0", monoMinBaselineRatio);
+  check(maxParallaxCos > 0 && maxParallaxCos <= 1, "maxParallaxCos", "in (0, 1]", maxParallaxCos);
+  check(epipoleExclusion >= 0, "epipoleExclusion", "at least 0", epipoleExclusion);
+  check(scaleConsistencyFactor >= 1, "scaleConsistencyFactor", "at least 1", scaleConsistencyFactor);
+  check(pairDepthCheckMinPoints >= 1, "pairDepthCheckMinPoints", "at least 1", pairDepthCheckMinPoints);
+  check(fuseRadius > 0, "fuseRadius", "positive", fuseRadius);
+  check(bundleAdjustmentIterations >= 1, "bundleAdjustmentIterations", "at least 1",
+        bundleAdjustmentIterations);
+  check(bundleAdjustmentMinKeyFrames >= 0, "bundleAdjustmentMinKeyFrames", "at least 0",
+        bundleAdjustmentMinKeyFrames);
+  check(redundantFraction >= 0 && redundantFraction <= 1, "redundantFraction", "in [0, 1]",
+        redundantFraction);
+  check(redundantObservations >= 1, "redundantObservations", "at least 1", redundantObservations);
 }
 
 LocalMapping::LocalMapping(Map& map, bool rgbd, bool threaded, const LocalMappingOptions& options)
@@ -159,7 +208,8 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
     {
       std::unique_lock lock(map_.mutex());
       searchInNeighbors(kf);
-      enoughKeyFrames = map_.numKeyFrames() > 2;  // under the lock: tracking adds keyframes on its thread
+      // under the lock: tracking adds keyframes on its thread
+      enoughKeyFrames = map_.numKeyFrames() > static_cast<std::size_t>(options_.bundleAdjustmentMinKeyFrames);
     }
     abortBA_ = false;
     if (enoughKeyFrames) {
@@ -171,8 +221,8 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
         for (KeyFrame* n : kf->ordered)
           if (!n->bad) local.push_back(n);
       }
-      bundleAdjustKeyFrames(map_, local, {}, 10, /*alreadyLocked=*/false, /*fixOrigin=*/true, /*twoPasses=*/true,
-                            options_.synthesizedObservationWeight);
+      bundleAdjustKeyFrames(map_, local, {}, options_.bundleAdjustmentIterations, /*alreadyLocked=*/false,
+                            /*fixOrigin=*/true, /*twoPasses=*/true, options_.synthesizedObservationWeight);
       std::lock_guard lock(statsMutex_);
       stats_.bundleAdjustments++;
       stats_.bundleMs += msSince(tb);
@@ -209,24 +259,26 @@ void LocalMapping::processNewKeyFrame(KeyFrame* kf) {
 }
 
 void LocalMapping::cullRecentPoints(KeyFrame* kf) {
-  const int thObs = rgbd_ ? 3 : 2;
+  const int thObs = rgbd_ ? options_.recentPointMaxObservationsRgbd : options_.recentPointMaxObservationsMono;
+  const auto checkAfter = static_cast<std::uint64_t>(options_.recentPointCheckAfter);
+  const auto keepAfter = static_cast<std::uint64_t>(options_.recentPointKeepAfter);
   for (auto it = recentPoints_.begin(); it != recentPoints_.end();) {
     MapPoint* mp = *it;
     if (mp->bad) {
       it = recentPoints_.erase(it);
-    } else if (mp->foundRatio() < 0.25f) {
+    } else if (mp->foundRatio() < options_.recentPointMinFoundRatio) {
       mp->setBad();
       map_.eraseMapPoint(mp);
       it = recentPoints_.erase(it);
       std::lock_guard lock(statsMutex_);
       stats_.pointsCulled++;
-    } else if (kf->id >= mp->firstKeyFrameId + 2 && static_cast<int>(mp->numObservations) <= thObs) {
+    } else if (kf->id >= mp->firstKeyFrameId + checkAfter && static_cast<int>(mp->numObservations) <= thObs) {
       mp->setBad();
       map_.eraseMapPoint(mp);
       it = recentPoints_.erase(it);
       std::lock_guard lock(statsMutex_);
       stats_.pointsCulled++;
-    } else if (kf->id >= mp->firstKeyFrameId + 3) {
+    } else if (kf->id >= mp->firstKeyFrameId + keepAfter) {
       it = recentPoints_.erase(it);
     } else {
       ++it;
@@ -235,12 +287,12 @@ void LocalMapping::cullRecentPoints(KeyFrame* kf) {
 }
 
 void LocalMapping::createNewMapPoints(KeyFrame* kf) {
-  const int nn = rgbd_ ? 10 : 20;
+  const int nn = rgbd_ ? options_.neighboursRgbd : options_.neighboursMono;
   std::vector<KeyFrame*> neighbours = kf->bestCovisibles(nn);
   const PinholeCamera& cam = kf->rig->camera;
   const Eigen::Matrix3d K = cam.K(), Kinv = K.inverse();
   const ScaleInfo& sc = *kf->scale;
-  const float ratioFactor = 1.5f * sc.scaleFactor;
+  const float ratioFactor = options_.scaleConsistencyFactor * sc.scaleFactor;
   const Eigen::Vector3d Ow1 = kf->cameraCenter();
   const SE3& T1 = kf->T_cw;
   const double mb = kf->rig->bf / cam.fx;
@@ -265,14 +317,14 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (baseline < mb) continue;
     } else {
       float median2 = kf2->sceneMedianDepth();
-      if (median2 <= 0 || baseline / median2 < 0.01) continue;
+      if (median2 <= 0 || baseline / median2 < options_.monoMinBaselineRatio) continue;
       const double ratio = baseline / median2;
       if (guarded && ratio < options_.mono.rotationPairRatio) {
         const double angle = rotationAngle(kf->T_cw.R * kf2->T_cw.R.transpose());
         rotationPair = angle > options_.mono.rotationDominance * ratio;
       }
     }
-    const double cosMinParallax = rotationPair ? cosRotationPair : 0.9998;
+    const double cosMinParallax = rotationPair ? cosRotationPair : options_.maxParallaxCos;
     candidates.clear();
     const SE3& T2 = kf2->T_cw;
     const Matrix34d P2 = projectionMatrix(K, T2);
@@ -293,8 +345,10 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (kf2->points[j]) continue;
       const cv::KeyPoint& k2 = kf2->keysUn[j];
       const double dx = ex - k2.pt.x, dy = ey - k2.pt.y;
-      const bool nearEpipole = !hasRightCoordinate(kf2->uRight[j]) && dx * dx + dy * dy < 100.0 * sc.scale[k2.octave];
-      free2.push_back({k2.pt.x, k2.pt.y, static_cast<float>(3.84 * sc.sigma2[k2.octave]), j, nearEpipole});
+      const bool nearEpipole = !hasRightCoordinate(kf2->uRight[j]) &&
+                               dx * dx + dy * dy < options_.epipoleExclusion * sc.scale[k2.octave];
+      free2.push_back(
+          {k2.pt.x, k2.pt.y, static_cast<float>(kChi2OneDof * sc.sigma2[k2.octave]), j, nearEpipole});
     }
     std::vector<int> match12(kf->size(), -1);
     std::vector<int> best1For2(kf2->size(), -1), bestDistFor2(kf2->size(), 256);
@@ -366,9 +420,9 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
         const double u = cam.fx * Xc.x() / Xc.z() + cam.cx, v = cam.fy * Xc.y() / Xc.z() + cam.cy;
         const double du = u - k.pt.x, dv = v - k.pt.y;
         const double s2 = sc.sigma2[k.octave];
-        if (!hasRightCoordinate(ur)) return du * du + dv * dv <= 5.991 * s2;
+        if (!hasRightCoordinate(ur)) return du * du + dv * dv <= kChi2TwoDof * s2;
         const double dr = (u - kf->rig->bf / Xc.z()) - ur;
-        return du * du + dv * dv + dr * dr <= 7.8 * s2;
+        return du * du + dv * dv + dr * dr <= kChi2ThreeDof * s2;
       };
       if (!reprojOk(X1, k1, ur1) || !reprojOk(X2, k2, ur2)) continue;
       const double dist1 = (X - Ow1).norm(), dist2 = (X - Ow2).norm();
@@ -378,7 +432,8 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
       candidates.push_back({i, j, X, X1.z()});
     }
-    if (rotationPair && options_.mono.pairDepthConsistency > 0 && medianDepth1 > 0 && candidates.size() >= 5) {
+    if (rotationPair && options_.mono.pairDepthConsistency > 0 && medianDepth1 > 0 &&
+        candidates.size() >= static_cast<std::size_t>(options_.pairDepthCheckMinPoints)) {
       std::vector<double> depths;
       for (const Candidate& c : candidates) depths.push_back(c.depth1);
       std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
@@ -420,8 +475,8 @@ int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, f
     if (u < b.x || u > b.x + b.width || v < b.y || v > b.y + b.height) continue;
     const Eigen::Vector3d PO = mp->position - Ow;
     const float dist = static_cast<float>(PO.norm());
-    if (dist < 0.8f * mp->minDistance || dist > 1.2f * mp->maxDistance) continue;
-    if (PO.dot(mp->normal) < 0.5 * dist) continue;
+    if (dist < kMinDistanceFactor * mp->minDistance || dist > kMaxDistanceFactor * mp->maxDistance) continue;
+    if (PO.dot(mp->normal) < kMinViewCos * dist) continue;
     const int level = sc.predictLevel(mp->maxDistance, dist);
     const float radius = th * sc.scale[level];
     target->grid.featuresInArea(static_cast<float>(u), static_cast<float>(v), radius, std::max(0, level - 1), level,
@@ -432,11 +487,11 @@ int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, f
       const cv::KeyPoint& k = target->keysUn[idx];
       const double du = u - k.pt.x, dv = v - k.pt.y;
       double e2 = du * du + dv * dv;
-      double chi = 5.99;
+      double chi = kChi2TwoDofFuse;
       if (hasRightCoordinate(target->uRight[idx])) {
         const double dr = ur - target->uRight[idx];
         e2 += dr * dr;
-        chi = 7.8;
+        chi = kChi2ThreeDof;
       }
       if (e2 * sc.invSigma2[k.octave] > chi) continue;
       int d = descriptorDistance(mp->descriptor, 0, target->descriptors, idx);
@@ -466,7 +521,7 @@ int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, f
 }
 
 void LocalMapping::searchInNeighbors(KeyFrame* kf) {
-  const int nn = rgbd_ ? 10 : 20;
+  const int nn = rgbd_ ? options_.neighboursRgbd : options_.neighboursMono;
   std::vector<KeyFrame*> targets;
   std::set<KeyFrame*, ById> seen{kf};
   for (KeyFrame* n : kf->bestCovisibles(nn)) {
@@ -475,18 +530,18 @@ void LocalMapping::searchInNeighbors(KeyFrame* kf) {
   }
   const std::size_t first = targets.size();
   for (std::size_t k = 0; k < first; ++k)
-    for (KeyFrame* n2 : targets[k]->bestCovisibles(5))
+    for (KeyFrame* n2 : targets[k]->bestCovisibles(options_.secondNeighbours))
       if (!n2->bad && seen.insert(n2).second) targets.push_back(n2);
 
   int fused = 0;
   std::vector<MapPoint*> own = kf->goodPoints();
-  for (KeyFrame* t : targets) fused += fuse(t, own, 3.0f);
+  for (KeyFrame* t : targets) fused += fuse(t, own, options_.fuseRadius);
   std::vector<MapPoint*> candidates;
   std::set<MapPoint*, ById> cseen;
   for (KeyFrame* t : targets)
     for (MapPoint* mp : t->points)
       if (mp && !mp->bad && cseen.insert(mp).second) candidates.push_back(mp);
-  fused += fuse(kf, candidates, 3.0f);
+  fused += fuse(kf, candidates, options_.fuseRadius);
   for (MapPoint* mp : kf->points)
     if (mp && !mp->bad) {
       mp->computeDistinctiveDescriptor();
@@ -498,7 +553,7 @@ void LocalMapping::searchInNeighbors(KeyFrame* kf) {
 }
 
 void LocalMapping::cullKeyFrames(KeyFrame* kf) {
-  const int thObs = 3;
+  const int thObs = options_.redundantObservations;
   int culled = 0;
   std::vector<KeyFrame*> neighbours = kf->ordered;
   for (KeyFrame* k2 : neighbours) {
@@ -518,7 +573,7 @@ void LocalMapping::cullKeyFrames(KeyFrame* kf) {
       }
       if (n >= thObs) ++redundant;
     }
-    if (total > 0 && redundant > 0.9 * total) {
+    if (total > 0 && redundant > options_.redundantFraction * total) {
       k2->setBad();
       map_.eraseKeyFrame(k2);
       ++culled;

@@ -56,6 +56,8 @@ struct MonocularTriangulationOptions {
   double pairDepthConsistency = 3.0;
 };
 
+// The thresholds of local mapping, each named once; the defaults are ORB-SLAM2's (LocalMapping.cc)
+// unless a comment says otherwise. LocalMapping validates them when it is made.
 struct LocalMappingOptions {
   MonocularTriangulationOptions mono;
   // Local bundle adjustment: the information of a synthesized keyframe's observations relative to
@@ -66,7 +68,51 @@ struct LocalMappingOptions {
   // RGB-D 0.043 -> 0.026 m) but makes the blurred synthetic spin and monocular street-turns worse
   // (their synthesized keyframes carry the map through blur), so the default stays 1.
   double synthesizedObservationWeight = 1.0;
-  // Throws Error naming the option.
+
+  // Recent points (MapPointCulling): a point made for one of the last keyframes is culled when it
+  // was found in fewer than this fraction of the frames that should have seen it...
+  float recentPointMinFoundRatio = 0.25f;
+  // ... or when, this many keyframes after the one that made it, it has at most
+  // recentPointMaxObservations{Rgbd,Mono} observations (an RGB-D observation counts twice)...
+  int recentPointCheckAfter = 2;
+  int recentPointMaxObservationsRgbd = 3;
+  int recentPointMaxObservationsMono = 2;
+  // ... and it leaves the recent points (is kept) this many keyframes after the one that made it.
+  int recentPointKeepAfter = 3;
+
+  // Triangulation (CreateNewMapPoints) and fusion (SearchInNeighbors): the best covisible
+  // keyframes searched, RGB-D and monocular...
+  int neighboursRgbd = 10;
+  int neighboursMono = 20;
+  // ... and, for fusion, the best covisible keyframes of each of those.
+  int secondNeighbours = 5;
+  // Monocular: a neighbour whose baseline is below this fraction of its median depth is skipped.
+  double monoMinBaselineRatio = 0.01;
+  // A match is triangulated only where the cosine of the parallax between its rays is below this
+  // (about 1.15 degrees).
+  double maxParallaxCos = 0.9998;
+  // Monocular matches are refused within sqrt(this x the level's scale factor) pixels of the epipole.
+  double epipoleExclusion = 100.0;
+  // A new point's distance ratio between the two keyframes must agree with the ratio of the
+  // keypoints' scales within this factor times the pyramid's scale factor.
+  float scaleConsistencyFactor = 1.5f;
+  // Monocular rotation-dominant pairs (mono.pairDepthConsistency): checked with at least this many points.
+  int pairDepthCheckMinPoints = 5;
+  // Fusion: search radius in pixels at level 0 (scaled by the level's scale factor).
+  float fuseRadius = 3.0f;
+
+  // Local bundle adjustment: iterations (per pass), and it runs only while the map holds more than
+  // this many keyframes.
+  int bundleAdjustmentIterations = 10;
+  int bundleAdjustmentMinKeyFrames = 2;
+
+  // Keyframe culling (KeyFrameCulling): a neighbour of the new keyframe is culled when more than
+  // this fraction of its (close, for RGB-D) points are seen by at least redundantObservations other
+  // keyframes at the same or a finer scale.
+  double redundantFraction = 0.9;
+  int redundantObservations = 3;
+
+  // Throws Error naming the option (LocalMappingOptions::<field>) for a value out of its range.
   void validate() const;
 };
 

@@ -111,7 +111,7 @@ RunSummary runSequence(const RunOptions& o) {
   if (o.synthesizedWeight && !(*o.synthesizedWeight > 0 && *o.synthesizedWeight <= 1))
     throw Error("--synthesized-weight: must be in (0, 1], got " + std::to_string(*o.synthesizedWeight));
   const double synthesizedWeight = o.synthesizedWeight.value_or(
-      settings.interpolation.synthesizedWeight.value_or(SystemOptions{}.synthesizedObservationWeight));
+      settings.interpolation.synthesizedWeight.value_or(LocalMappingOptions{}.synthesizedObservationWeight));
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
@@ -120,16 +120,12 @@ RunSummary runSequence(const RunOptions& o) {
   SystemOptions so;
   so.rgbd = rgbd;
   so.sequential = o.sequential;
-  so.seed = o.seed;
-  so.syntheticKeyFrames = allowKeyframes;
-  so.monocularScaleGuards = o.monoGuards == "yes";
-  so.rgbdFarPoints = o.farPoints == "yes";
-  so.synthesizedObservationWeight = synthesizedWeight;
-  if (o.fallback == "orbslam2") {
-    so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
-    so.referencePnP = false;
-    so.relocalizeAtOnce = false;
-  }
+  so.tracking.seed = o.seed;
+  so.tracking.syntheticKeyFrames = allowKeyframes;
+  if (o.monoGuards == "no") useOrbSlam2MonocularRules(so);
+  if (o.farPoints == "no") useOrbSlam2RgbdKeyFrameRules(so);
+  so.mapping.synthesizedObservationWeight = synthesizedWeight;
+  if (o.fallback == "orbslam2") useOrbSlam2Fallback(so.tracking);
   System system(settings, so);
   InterpolatingTracker tracker(system, ic, settings.camera);
   std::size_t n = (dataset->size() + o.stride - 1) / o.stride;

@@ -46,10 +46,10 @@ struct RunOptions {
   // depth at every new keyframe (System::lastKeyFrameDepthScale). The depth is read for this only;
   // tracking never sees it.
   bool depthCheck = false;
-  // Monocular scale guards (SystemOptions::monocularScaleGuards): "yes" (default) or "no"
-  // (ORB-SLAM2's keyframe and triangulation rules exactly)
+  // Monocular scale guards: "yes" (default) or "no" (useOrbSlam2MonocularRules: ORB-SLAM2's keyframe
+  // and triangulation rules exactly)
   std::string monoGuards = "yes";
-  // RGB-D keyframes beyond ThDepth (SystemOptions::rgbdFarPoints): "yes" (default) or "no" (ORB-SLAM2's rules)
+  // RGB-D keyframes beyond ThDepth: "yes" (default) or "no" (useOrbSlam2RgbdKeyFrameRules: ORB-SLAM2's rules)
   std::string farPoints = "yes";
   // LocalMappingOptions::synthesizedObservationWeight (unset: Interpolation.synthesizedWeight of the
   // settings, else the default)

@@ -7,39 +7,41 @@
 
 namespace interpslam {
 
-namespace {
-
-MonocularTriangulationOptions monocularTriangulation(bool guards) {
-  MonocularTriangulationOptions o;
-  o.enabled = guards;
-  return o;
+void SystemOptions::validate() const {
+  tracking.validate();
+  mapping.validate();
 }
 
-LocalMappingOptions localMapping(const SystemOptions& options) {
-  LocalMappingOptions o;
-  o.mono = monocularTriangulation(options.monocularScaleGuards);
-  o.synthesizedObservationWeight = options.synthesizedObservationWeight;
+void useOrbSlam2Fallback(TrackingOptions& o) {
+  o.referenceRetryRatio = o.referenceRatio;
+  o.referencePnP = false;
+  o.relocalizeAtOnce = false;
+}
+
+void useOrbSlam2MonocularRules(SystemOptions& o) {
+  o.mapping.mono.enabled = false;
+  o.tracking.monoRotationKeyFrameGap = 0;
+}
+
+void useOrbSlam2RgbdKeyFrameRules(SystemOptions& o) {
+  o.tracking.rgbdKeyFrameMinPoints = 0;
+  o.tracking.rgbdMinTrackedWithDepth = 0;
+}
+
+namespace {
+
+const SystemOptions& validated(const SystemOptions& o) {
+  o.validate();
   return o;
 }
 
 }  // namespace
 
 System::System(const Settings& settings, const SystemOptions& options)
-    : options_(options),
+    : options_(validated(options)),
       map_(std::make_unique<Map>()),
-      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential, localMapping(options))) {
-  TrackingOptions to;
-  to.rgbd = options.rgbd;
-  to.seed = options.seed;
-  to.syntheticKeyFrames = options.syntheticKeyFrames;
-  to.referenceRetryRatio = options.referenceRetryRatio;
-  to.referencePnP = options.referencePnP;
-  to.relocalizeAtOnce = options.relocalizeAtOnce;
-  if (!options.monocularScaleGuards) to.monoRotationKeyFrameGap = 0;
-  if (!options.rgbdFarPoints) to.rgbdKeyFrameMinPoints = to.rgbdMinTrackedWithDepth = 0;
-  to.afterSynthesized = options.afterSynthesized.value_or(options.rgbd ? AfterSynthesized::Union : AfterSynthesized::LastReal);
-  tracking_ = std::make_unique<Tracking>(settings, to, *map_, *mapper_);
-}
+      mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential, options.mapping)),
+      tracking_(std::make_unique<Tracking>(settings, options.rgbd, options.tracking, *map_, *mapper_)) {}
 
 System::~System() { mapper_->finish(); }
 

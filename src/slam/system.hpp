@@ -13,25 +13,27 @@
 
 namespace interpslam {
 
+// The options of the whole pipeline, one tree: the sensor and the threading, then each stage's own
+// struct. validate() checks every branch (System's constructor calls it).
 struct SystemOptions {
-  bool rgbd = true;
-  bool sequential = false;
-  std::uint64_t seed = 0;
-  bool syntheticKeyFrames = true;  // Interpolation.allowKeyframes
-  float referenceRetryRatio = TrackingOptions{}.referenceRetryRatio;  // see TrackingOptions
-  bool referencePnP = TrackingOptions{}.referencePnP;
-  bool relocalizeAtOnce = TrackingOptions{}.relocalizeAtOnce;
-  // unset: Union for RGB-D, LastReal for monocular (see AfterSynthesized)
-  std::optional<AfterSynthesized> afterSynthesized;
-  // Monocular scale guards (MonocularTriangulationOptions, TrackingOptions::monoRotationKeyFrameGap);
-  // false: ORB-SLAM2's rules exactly
-  bool monocularScaleGuards = true;
-  // RGB-D keyframes beyond ThDepth (TrackingOptions::rgbdKeyFrameMinPoints, rgbdMinTrackedWithDepth);
-  // false: ORB-SLAM2's rules exactly
-  bool rgbdFarPoints = true;
-  // LocalMappingOptions::synthesizedObservationWeight
-  double synthesizedObservationWeight = LocalMappingOptions{}.synthesizedObservationWeight;
+  bool rgbd = true;         // frames come with depth (else monocular); tracking and local mapping follow it
+  bool sequential = false;  // local mapping inline after every frame (bit-for-bit repeatable)
+  TrackingOptions tracking;
+  LocalMappingOptions mapping;
+  // Throws Error naming the option (TrackingOptions::<field>, LocalMappingOptions::<field>).
+  void validate() const;
 };
+
+// Presets where this project departs from ORB-SLAM2, each back to ORB-SLAM2's rules exactly:
+// The reference-keyframe fallback (run --fallback orbslam2): no retry with a looser ratio, no PnP,
+// no relocalization of the failed frame at once.
+void useOrbSlam2Fallback(TrackingOptions& o);
+// No monocular scale guards (run --mono-guards no): MonocularTriangulationOptions::enabled and
+// TrackingOptions::monoRotationKeyFrameGap off.
+void useOrbSlam2MonocularRules(SystemOptions& o);
+// No RGB-D far points (run --far-points no): TrackingOptions::rgbdKeyFrameMinPoints and
+// rgbdMinTrackedWithDepth off.
+void useOrbSlam2RgbdKeyFrameRules(SystemOptions& o);
 
 class System {
  public:

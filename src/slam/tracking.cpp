@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <shared_mutex>
+#include <sstream>
 #include <unordered_set>
 
 #include "features/orb_matcher.hpp"
@@ -14,6 +15,7 @@
 #include "optim/pose_optimizer.hpp"
 #include "slam/local_mapping.hpp"
 #include "slam/map_bundle.hpp"
+#include "util/error.hpp"
 
 namespace interpslam {
 
@@ -39,7 +41,28 @@ OrbSettings doubled(OrbSettings s) {
 
 }  // namespace
 
-Tracking::Tracking(const Settings& settings, const TrackingOptions& options, Map& map, LocalMapping& mapper)
+void TrackingOptions::validate() const {
+  auto check = [](bool ok, const char* field, const char* range, double value) {
+    if (!ok) {
+      std::ostringstream os;
+      os << "TrackingOptions::" << field << ": must be " << range << ", got " << value;
+      throw Error(os.str());
+    }
+  };
+  check(minInitKeypoints >= 0, "minInitKeypoints", "at least 0", minInitKeypoints);
+  check(minRgbdInitPoints >= 0, "minRgbdInitPoints", "at least 0", minRgbdInitPoints);
+  check(relocalizationKeyFrames >= 1, "relocalizationKeyFrames", "at least 1", relocalizationKeyFrames);
+  check(referenceRatio > 0 && referenceRatio <= 1, "referenceRatio", "in (0, 1]", referenceRatio);
+  check(referenceRetryRatio > 0 && referenceRetryRatio <= 1, "referenceRetryRatio", "in (0, 1]",
+        referenceRetryRatio);
+  check(monoRotationKeyFrameGap >= 0, "monoRotationKeyFrameGap", "at least 0", monoRotationKeyFrameGap);
+  check(monoTranslationRatio >= 0, "monoTranslationRatio", "at least 0", monoTranslationRatio);
+  check(rgbdKeyFrameMinPoints >= 0, "rgbdKeyFrameMinPoints", "at least 0", rgbdKeyFrameMinPoints);
+  check(rgbdMinTrackedWithDepth >= 0, "rgbdMinTrackedWithDepth", "at least 0", rgbdMinTrackedWithDepth);
+}
+
+Tracking::Tracking(const Settings& settings, bool rgbd, const TrackingOptions& options, Map& map,
+                   LocalMapping& mapper)
     : settings_(settings),
       options_(options),
       map_(map),
@@ -51,7 +74,10 @@ Tracking::Tracking(const Settings& settings, const TrackingOptions& options, Map
   rig_.camera = settings.camera;
   rig_.bf = settings.bf;
   rig_.closeDepth = settings.closeDepthMetres();
-  rig_.rgbd = options.rgbd;
+  rig_.rgbd = rgbd;
+  options_.validate();
+  if (!options_.afterSynthesized)
+    options_.afterSynthesized = rgbd ? AfterSynthesized::Union : AfterSynthesized::LastReal;
   rig_.bounds = undistortedImageBounds(settings.camera);
   maxFrames_ = std::max(1, static_cast<int>(std::lround(settings.fps)));
 }
@@ -61,11 +87,11 @@ Tracking::~Tracking() = default;
 Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic,
                           double& extractMs) {
   auto t0 = std::chrono::steady_clock::now();
-  bool monoInit = !options_.rgbd && state_ == TrackingState::NotInitialized;
+  bool monoInit = !rig_.rgbd && state_ == TrackingState::NotInitialized;
   OrbExtractor& ex = monoInit ? initExtractor_ : extractor_;
   OrbFeatures f = ex.extract(image, rig_.camera);
   extractMs = msSince(t0);
-  return Frame(nextFrameId_++, timestamp, synthetic, std::move(f), options_.rgbd ? depth : cv::Mat(),
+  return Frame(nextFrameId_++, timestamp, synthetic, std::move(f), rig_.rgbd ? depth : cv::Mat(),
                monoInit ? &initScale_ : &scale_, &rig_);
 }
 
@@ -81,7 +107,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
   r.keypoints = current_.size();
 
   if (state_ == TrackingState::NotInitialized) {
-    bool ok = options_.rgbd ? initializeRgbd(r) : initializeMonocular(r);
+    bool ok = rig_.rgbd ? initializeRgbd(r) : initializeMonocular(r);
     if (ok) {
       state_ = TrackingState::Ok;
       r.initialized = true;
@@ -94,7 +120,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
       }
       last_ = current_;
       if (!synthetic) lastReal_ = current_;
-    } else if (!options_.rgbd) {
+    } else if (!rig_.rgbd) {
       last_ = current_;
     }
     r.state = state_;
@@ -164,7 +190,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
       std::shared_lock lock(map_.mutex());  // local mapping culls keyframes on its thread
       youngMap = map_.numKeyFrames() <= 5;
     }
-    bool rgbdGiveUp = options_.rgbd && clock_ >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
+    bool rgbdGiveUp = rig_.rgbd && clock_ >= lostSince_ + static_cast<std::uint64_t>(maxFrames_);
     if (allowReset_ && (youngMap || rgbdGiveUp)) {
       reset();
       r.reset = true;
@@ -562,7 +588,7 @@ int Tracking::searchLocalPoints(int& inView) {
   inView += static_cast<int>(c.points.size());
   if (c.points.empty()) return 0;
   ProjectionSearchOptions opt;
-  opt.radius = options_.rgbd ? 3.0f : 1.0f;
+  opt.radius = rig_.rgbd ? 3.0f : 1.0f;
   if (current_.id < lastRelocFrameId_ + 2) opt.radius = 5.0f;
   opt.levelsBelow = 1;
   opt.levelsAbove = 0;
@@ -644,7 +670,7 @@ bool Tracking::needNewKeyFrame() const {
   }
   const bool idle = mapper_.acceptsKeyFrames();
   int trackedClose = 0, nonTrackedClose = 0, trackedDepth = 0, nonTrackedDepth = 0;
-  if (options_.rgbd) {
+  if (rig_.rgbd) {
     for (int i = 0; i < current_.size(); ++i) {
       const float d = current_.depth[i];
       if (d <= 0) continue;
@@ -654,31 +680,32 @@ bool Tracking::needNewKeyFrame() const {
     }
   }
   // ORB-SLAM2's close-point rule, and the same at any depth (TrackingOptions::rgbdMinTrackedWithDepth)
-  const bool needClose = options_.rgbd && ((trackedClose < 100 && nonTrackedClose > 70) ||
-                                           (trackedDepth < options_.rgbdMinTrackedWithDepth && nonTrackedDepth > 70));
-  double thRefRatio = options_.rgbd ? 0.75 : 0.9;
+  const bool needClose =
+      rig_.rgbd && ((trackedClose < 100 && nonTrackedClose > 70) ||
+                    (trackedDepth < options_.rgbdMinTrackedWithDepth && nonTrackedDepth > 70));
+  double thRefRatio = rig_.rgbd ? 0.75 : 0.9;
   if (nKFs < 2) thRefRatio = 0.4;
   const bool c1a = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(maxFrames_);
   int minFrames = minFrames_;
-  if (!options_.rgbd && options_.monoRotationKeyFrameGap > minFrames && lastKeyFrame_ && current_.T_cw) {
+  if (!rig_.rgbd && options_.monoRotationKeyFrameGap > minFrames && lastKeyFrame_ && current_.T_cw) {
     std::shared_lock lock(map_.mutex());
     const double median = lastKeyFrame_->sceneMedianDepth();
     const double moved = (current_.T_cw->inverse().t - lastKeyFrame_->cameraCenter()).norm();
     if (median > 0 && moved < options_.monoTranslationRatio * median) minFrames = options_.monoRotationKeyFrameGap;
   }
   const bool c1b = clock_ >= lastKeyFrameClock_ + static_cast<std::uint64_t>(minFrames) && idle;
-  const bool c1c = options_.rgbd && (matchesInliers_ < refMatches * 0.25 || needClose);
+  const bool c1c = rig_.rgbd && (matchesInliers_ < refMatches * 0.25 || needClose);
   const bool c2 = (matchesInliers_ < refMatches * thRefRatio || needClose) && matchesInliers_ > 15;
   if (!((c1a || c1b || c1c) && c2)) return false;
   if (idle) return true;
   mapper_.interruptBA();
-  return options_.rgbd && mapper_.queueSize() < 3;
+  return rig_.rgbd && mapper_.queueSize() < 3;
 }
 
 void Tracking::createNewKeyFrame() {
   KeyFrame* kf = map_.createKeyFrame(current_);
   referenceKF_ = current_.referenceKF = kf;
-  if (options_.rgbd && (!current_.synthetic || options_.syntheticKeyFramePoints)) {
+  if (rig_.rgbd && (!current_.synthetic || options_.syntheticKeyFramePoints)) {
     std::vector<std::pair<float, int>> byDepth;
     for (int i = 0; i < current_.size(); ++i)
       if (current_.depth[i] > 0) byDepth.emplace_back(current_.depth[i], i);

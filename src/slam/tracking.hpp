@@ -33,9 +33,9 @@ const char* toString(TrackingState s);
 // matched through the synthesized frame's points; RGB-D is more accurate with Union.
 enum class AfterSynthesized { Union, LastReal };
 
+// The thresholds of tracking. Tracking validates them when it is made.
 struct TrackingOptions {
-  bool rgbd = true;
-  std::uint64_t seed = 0;
+  std::uint64_t seed = 0;        // RANSAC (two-view initialization, PnP)
   int minInitKeypoints = 100;    // monocular: keypoints needed to try initialization
   int minRgbdInitPoints = 300;   // RGB-D: keypoints with depth needed to initialize (ORB-SLAM2: 500 total)
   int relocalizationKeyFrames = 12;  // most recent keyframes tried when lost
@@ -46,7 +46,8 @@ struct TrackingOptions {
   // A synthesized keyframe still joins the covisibility graph and bundle adjustment, and local
   // mapping triangulates points between it and real keyframes, checked in both.
   bool syntheticKeyFramePoints = false;
-  AfterSynthesized afterSynthesized = AfterSynthesized::Union;  // System: LastReal for monocular
+  // unset: Union for RGB-D, LastReal for monocular
+  std::optional<AfterSynthesized> afterSynthesized;
   // Descriptor ratio of the reference-keyframe fallback (ORB-SLAM2's TrackReferenceKeyFrame: 0.7)
   // and the looser one it retries with when fewer than 15 matches pass (equal: no retry)
   float referenceRatio = 0.7f;
@@ -77,6 +78,9 @@ struct TrackingOptions {
   // ... and a keyframe is needed when fewer than this many map points with a depth are tracked while
   // more than 70 keypoints with a depth are not: ORB-SLAM2's close-point rule at any depth (0: off).
   int rgbdMinTrackedWithDepth = 100;
+
+  // Throws Error naming the option (TrackingOptions::<field>) for a value out of its range.
+  void validate() const;
 };
 
 // What happened to one frame.
@@ -108,7 +112,9 @@ struct FrameResult {
 
 class Tracking {
  public:
-  Tracking(const Settings& settings, const TrackingOptions& options, Map& map, LocalMapping& mapper);
+  // rgbd: frames come with depth (else monocular).
+  Tracking(const Settings& settings, bool rgbd, const TrackingOptions& options, Map& map,
+           LocalMapping& mapper);
   ~Tracking();
 
   // image: CV_8UC1 or BGR; depth: CV_32F metres (RGB-D) or empty.

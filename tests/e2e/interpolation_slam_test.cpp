@@ -43,11 +43,7 @@ PolicyRun runPolicy(const Scenario& sc, InterpolationPolicy policy, bool broken 
   SystemOptions so;
   so.rgbd = rgbd;
   so.sequential = true;
-  if (orbslam2Fallback) {
-    so.referenceRetryRatio = TrackingOptions{}.referenceRatio;
-    so.referencePnP = false;
-    so.relocalizeAtOnce = false;
-  }
+  if (orbslam2Fallback) useOrbSlam2Fallback(so.tracking);
   System sys(s, so);
   InterpolationConfig ic;
   ic.scheduler.policy = policy;

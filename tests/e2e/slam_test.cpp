@@ -268,9 +268,9 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   auto jumps = [&](float retryRatio, bool pnp, bool atOnce) {
     SystemOptions o;
     o.sequential = true;
-    o.referenceRetryRatio = retryRatio;
-    o.referencePnP = pnp;
-    o.relocalizeAtOnce = atOnce;
+    o.tracking.referenceRetryRatio = retryRatio;
+    o.tracking.referencePnP = pnp;
+    o.tracking.relocalizeAtOnce = atOnce;
     System system(s, o);
     trackFirstFrames(system, sc, base);
     system.tracking().setAllowReset(false);  // a lost jump must not reset the map
@@ -337,7 +337,7 @@ TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
   auto turnBack = [&](bool atOnce) {
     SystemOptions o;
     o.sequential = true;
-    o.relocalizeAtOnce = atOnce;
+    o.tracking.relocalizeAtOnce = atOnce;
     System system(s, o);
     trackFirstFrames(system, sc, base);
     const SE3 lastCw = *system.tracking().lastPose();
@@ -376,7 +376,7 @@ TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
     Settings s = settingsFor(sc);
     SystemOptions o;
     o.sequential = true;
-    o.synthesizedObservationWeight = weight;
+    o.mapping.synthesizedObservationWeight = weight;
     System system(s, o);
     const Trajectory gt = sc.groundTruth();
     synthesizedKeyFrames = 0;

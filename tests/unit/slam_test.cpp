@@ -1,0 +1,151 @@
+// The slam layer without images: the option tree and its validation, and Tracking's
+// snapshot/restore on keyframes built by hand.
+#include <gtest/gtest.h>
+
+#include "map_support.hpp"
+#include "slam/local_mapping.hpp"
+#include "slam/system.hpp"
+#include "slam/tracking.hpp"
+#include "test_support.hpp"
+
+using namespace interpslam;
+using test::errorOf;
+using test::HandBuiltMap;
+
+namespace {
+
+Settings handSettings() {
+  Settings s;
+  s.bf = 40.0;
+  s.fps = 30.0;
+  return s;
+}
+
+}  // namespace
+
+TEST(SlamOptions, DefaultsAreValid) {
+  EXPECT_NO_THROW(SystemOptions{}.validate());
+  EXPECT_NO_THROW(TrackingOptions{}.validate());
+  EXPECT_NO_THROW(LocalMappingOptions{}.validate());
+}
+
+TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
+  {
+    SystemOptions o;
+    o.mapping.synthesizedObservationWeight = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMappingOptions::synthesizedObservationWeight"),
+              std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.mapping.synthesizedObservationWeight = 1.5;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("(0, 1]"), std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.mapping.recentPointMinFoundRatio = -0.1f;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMappingOptions::recentPointMinFoundRatio"),
+              std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.mapping.mono.pairDepthConsistency = 0.5;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMappingOptions::mono.pairDepthConsistency"),
+              std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.tracking.referenceRetryRatio = 1.5f;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::referenceRetryRatio"), std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.tracking.relocalizationKeyFrames = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::relocalizationKeyFrames"),
+              std::string::npos);
+  }
+}
+
+TEST(SlamOptions, TheStagesRefuseBadOptionsWhenMade) {
+  Settings s = handSettings();
+  SystemOptions o;
+  o.tracking.monoRotationKeyFrameGap = -1;
+  EXPECT_NE(errorOf([&] { System sys(s, o); }).find("TrackingOptions::monoRotationKeyFrameGap"),
+            std::string::npos);
+  Map map;
+  LocalMappingOptions lm;
+  lm.fuseRadius = 0;
+  EXPECT_NE(errorOf([&] { LocalMapping m(map, true, false, lm); }).find("LocalMappingOptions::fuseRadius"),
+            std::string::npos);
+  LocalMapping mapper(map, true, false);
+  TrackingOptions to;
+  to.referenceRatio = 0;
+  EXPECT_NE(errorOf([&] { Tracking t(s, true, to, map, mapper); }).find("TrackingOptions::referenceRatio"),
+            std::string::npos);
+}
+
+TEST(SlamOptions, OrbSlam2PresetsSetTheirFields) {
+  SystemOptions o;
+  useOrbSlam2Fallback(o.tracking);
+  EXPECT_EQ(o.tracking.referenceRetryRatio, o.tracking.referenceRatio);
+  EXPECT_FALSE(o.tracking.referencePnP);
+  EXPECT_FALSE(o.tracking.relocalizeAtOnce);
+  useOrbSlam2MonocularRules(o);
+  EXPECT_FALSE(o.mapping.mono.enabled);
+  EXPECT_EQ(o.tracking.monoRotationKeyFrameGap, 0);
+  useOrbSlam2RgbdKeyFrameRules(o);
+  EXPECT_EQ(o.tracking.rgbdKeyFrameMinPoints, 0);
+  EXPECT_EQ(o.tracking.rgbdMinTrackedWithDepth, 0);
+  EXPECT_NO_THROW(o.validate());
+}
+
+TEST(TrackingSnapshot, RestoreTakesOutTheKeyFramesAndPointsOfTheAttempt) {
+  HandBuiltMap h(/*rgbd=*/true);
+  LocalMapping mapper(h.map, /*rgbd=*/true, /*threaded=*/false);
+  Tracking tracking(handSettings(), /*rgbd=*/true, TrackingOptions{}, h.map, mapper);
+
+  // the map before the attempt: two keyframes sharing 40 points
+  KeyFrame* a = h.keyFrame();
+  KeyFrame* b = h.keyFrame(100, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.1, 0, 0)));
+  const std::vector<MapPoint*> old = h.shared(a, 0, b, 0, 40);
+  a->updateConnections();
+  b->updateConnections();
+  const Tracking::Snapshot snap = tracking.snapshot();
+
+  // the attempt: a new keyframe that sees 20 of the old points and makes 10 of its own, and a
+  // changed motion model
+  KeyFrame* c = h.keyFrame(100, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.2, 0, 0)));
+  for (int k = 0; k < 20; ++k) {
+    old[k]->addObservation(c, k);
+    c->addPoint(old[k], k);
+  }
+  std::vector<MapPoint*> made;
+  for (int k = 0; k < 10; ++k) made.push_back(h.point({{c, 50 + k}}));
+  c->updateConnections();
+  ASSERT_GT(b->weight(c), 0);
+  tracking.setVelocity(SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.01, 0, 0)));
+  ASSERT_EQ(h.map.numKeyFrames(), 3u);
+
+  tracking.restore(snap);
+  EXPECT_TRUE(c->bad);
+  EXPECT_EQ(h.map.numKeyFrames(), 2u);
+  EXPECT_EQ(tracking.discardedKeyFrames(), 1u);
+  for (MapPoint* mp : made) EXPECT_TRUE(mp->bad);
+  for (MapPoint* mp : old) {
+    EXPECT_FALSE(mp->bad) << mp->id;  // older points only lose the observation
+    EXPECT_FALSE(mp->isObservedBy(c));
+    EXPECT_EQ(mp->numObservations, 4);
+  }
+  EXPECT_EQ(b->weight(c), 0);
+  EXPECT_FALSE(a->bad);
+  EXPECT_FALSE(b->bad);
+  // the between-frame state is the snapshot's again
+  EXPECT_FALSE(tracking.velocity().has_value());
+  EXPECT_EQ(tracking.state(), TrackingState::NotInitialized);
+  EXPECT_TRUE(tracking.relativePoses().empty());
+
+  // restoring with nothing made since takes nothing out
+  tracking.restore(snap);
+  EXPECT_EQ(tracking.discardedKeyFrames(), 1u);
+  EXPECT_EQ(h.map.numKeyFrames(), 2u);
+}
