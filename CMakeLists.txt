@@ -95,15 +95,20 @@ interpslam_module(interpolation DEPS interpslam_geometry opencv_video opencv_dnn
 interpslam_module(slam DEPS interpslam_optim interpslam_map interpslam_vocabulary interpslam_interpolation
                   interpslam_io)
 
+# The library: every module up to slam.
 add_library(interpslam INTERFACE)
 target_link_libraries(interpslam INTERFACE interpslam_util interpslam_geometry interpslam_io
                       interpslam_eval interpslam_synth interpslam_features interpslam_vocabulary
                       interpslam_map interpslam_optim interpslam_interpolation interpslam_slam)
 
+# Above the library, on the application side: the run loop of `interpslam run` and `demo` (dataset
+# loop, --realtime pacing, progress, stats.json).
+interpslam_module(run DEPS interpslam_slam interpslam_io interpslam_util)
+
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(interpslam_cli ${app_srcs})
 set_target_properties(interpslam_cli PROPERTIES OUTPUT_NAME interpslam)
-target_link_libraries(interpslam_cli PRIVATE interpslam CLI11::CLI11)
+target_link_libraries(interpslam_cli PRIVATE interpslam interpslam_run CLI11::CLI11)
 
 option(INTERPSLAM_TESTS "Build tests" ON)
 if(INTERPSLAM_TESTS)

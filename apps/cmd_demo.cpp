@@ -21,7 +21,7 @@
 #include "interpolation/interpolator.hpp"
 #include "interpolation/scheduler.hpp"
 #include "io/trajectory.hpp"
-#include "slam/sequence_runner.hpp"
+#include "run/sequence_runner.hpp"
 #include "synth/sequence_writer.hpp"
 #include "util/progress.hpp"
 

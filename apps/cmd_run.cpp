@@ -1,7 +1,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "slam/sequence_runner.hpp"
+#include "run/sequence_runner.hpp"
 
 namespace interpslam::cli {
 

@@ -8,7 +8,7 @@ get_filename_component(shared_dir ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 add_library(interpslam_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/slam_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/map_support.cpp)
 target_include_directories(interpslam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(interpslam_test_support PUBLIC interpslam GTest::gtest)
+target_link_libraries(interpslam_test_support PUBLIC interpslam interpslam_run GTest::gtest)
 target_compile_definitions(interpslam_test_support PUBLIC
   INTERPSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   INTERPSLAM_SHARED_DIR="${shared_dir}"

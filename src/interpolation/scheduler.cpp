@@ -12,7 +12,7 @@ InterpolationPolicy parseInterpolationPolicy(const std::string& name) {
   if (name == "paper") return InterpolationPolicy::Paper;
   if (name == "always") return InterpolationPolicy::Always;
   if (name == "adaptive") return InterpolationPolicy::Adaptive;
-  throw Error("--interp: '" + name + "' is not one of off, paper, always, adaptive");
+  throw Error("interpolation policy '" + name + "' is not one of off, paper, always, adaptive");
 }
 
 std::string toString(InterpolationPolicy p) {

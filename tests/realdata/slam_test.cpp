@@ -13,7 +13,7 @@
 #include "io/dataset.hpp"
 #include "io/settings.hpp"
 #include "io/trajectory.hpp"
-#include "slam/sequence_runner.hpp"
+#include "run/sequence_runner.hpp"
 #include "slam/system.hpp"
 #include "test_support.hpp"
 

@@ -1,8 +1,13 @@
 #pragma once
-// Runs the SLAM system over a dataset and writes its outputs: trajectory.txt (TUM format, T_wc of
-// every tracked real frame), keyframes.txt (TUM format), stats.json (per frame and totals). All
-// input is checked before any work; outputs are written atomically at the end, so a failed run
-// leaves nothing half-written.
+// The run loop of `interpslam run` (and `demo`), on the application side above the library
+// (src/run/, docs/architecture.md): runs the SLAM system (System + InterpolatingTracker) over a
+// dataset and writes its outputs: trajectory.txt (TUM format, T_wc of every tracked real frame),
+// keyframes.txt (TUM format), stats.json (per frame and totals; its schema lives here, next to the
+// command that documents it). It feeds frames as fast as tracking takes them or, with realtime, at
+// their timestamps, and draws the progress line. All input is checked before any work; outputs are
+// written atomically at the end, so a failed run leaves nothing half-written. RunOptions mirrors
+// the command line, so its errors name the flags (--stride, --interp, ...); the library below
+// names option fields and settings keys.
 #include <cstdint>
 #include <filesystem>
 #include <optional>

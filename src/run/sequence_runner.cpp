@@ -1,4 +1,4 @@
-#include "slam/sequence_runner.hpp"
+#include "run/sequence_runner.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -42,7 +42,11 @@ InterpolationConfig interpolationConfig(const Settings& settings, const RunOptio
   InterpolationConfig c;
   const InterpolationSettings& in = settings.interpolation;
   std::string policy = o.policy ? *o.policy : (in.policy.empty() ? "adaptive" : in.policy);
-  c.scheduler.policy = parseInterpolationPolicy(policy);
+  try {
+    c.scheduler.policy = parseInterpolationPolicy(policy);
+  } catch (const Error&) {  // the settings reader checked Interpolation.policy: the flag's value
+    throw Error("--interp: '" + policy + "' is not one of off, paper, always, adaptive");
+  }
   c.interpolator = o.interpolator ? *o.interpolator : (in.interpolator.empty() ? "flow" : in.interpolator);
   const auto& names = interpolatorNames();
   if (std::find(names.begin(), names.end(), c.interpolator) == names.end())
