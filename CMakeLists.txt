@@ -63,10 +63,15 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 
 # One static library per concern (see docs/architecture.md); lower folders never include upper ones.
-# Sources are globbed per folder so a new file needs no CMake edit (re-run cmake after adding one).
+# Sources are globbed per folder (and the SUBDIRS named) so a new file needs no CMake edit (re-run
+# cmake after adding one).
 function(interpslam_module name)
-  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  cmake_parse_arguments(M "" "" "DEPS;SUBDIRS" ${ARGN})
+  set(patterns ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  foreach(sub ${M_SUBDIRS})
+    list(APPEND patterns ${CMAKE_SOURCE_DIR}/src/${name}/${sub}/*.cpp)
+  endforeach()
+  file(GLOB srcs CONFIGURE_DEPENDS ${patterns})
   if(srcs)
     add_library(interpslam_${name} STATIC ${srcs})
   else()
@@ -92,7 +97,7 @@ interpslam_module(vocabulary DEPS interpslam_features)
 interpslam_module(map DEPS interpslam_features interpslam_geometry)
 interpslam_module(optim DEPS interpslam_map Ceres::ceres)
 interpslam_module(interpolation DEPS interpslam_geometry opencv_video opencv_dnn TBB::tbb)
-interpslam_module(slam DEPS interpslam_optim interpslam_map interpslam_vocabulary interpslam_interpolation
+interpslam_module(slam SUBDIRS tracking DEPS interpslam_optim interpslam_map interpslam_vocabulary interpslam_interpolation
                   interpslam_io)
 
 # The library: every module up to slam.

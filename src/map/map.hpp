@@ -17,6 +17,7 @@
 //  - Frames are private to tracking. With --sequential everything runs on one thread and the
 //    locks are uncontended.
 #include <memory>
+#include <mutex>
 #include <set>
 #include <shared_mutex>
 #include <vector>
@@ -25,6 +26,11 @@
 #include "map/map_point.hpp"
 
 namespace interpslam {
+
+// A function that needs Map::mutex() held by its caller takes the caller's lock, so that the
+// signature says so: MapReadLock (held shared: reads) or MapWriteLock (held exclusive: writes).
+using MapReadLock = std::shared_lock<std::shared_mutex>;
+using MapWriteLock = std::unique_lock<std::shared_mutex>;
 
 class Map {
  public:

@@ -125,7 +125,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.rgbd = rgbd;
   so.sequential = o.sequential;
   so.tracking.seed = o.seed;
-  so.tracking.syntheticKeyFrames = allowKeyframes;
+  so.tracking.keyFrames.syntheticKeyFrames = allowKeyframes;
   if (o.monoGuards == "no") useOrbSlam2MonocularRules(so);
   if (o.farPoints == "no") useOrbSlam2RgbdKeyFrameRules(so);
   so.mapping.synthesizedObservationWeight = synthesizedWeight;

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <shared_mutex>
-#include <sstream>
 
 #include "features/descriptor_distance.hpp"
 #include "features/orb_matcher.hpp"
@@ -46,12 +45,8 @@ constexpr double kChi2ThreeDof = 7.8;     // with the virtual right coordinate (
 constexpr float kMinDistanceFactor = 0.8f, kMaxDistanceFactor = 1.2f;
 constexpr double kMinViewCos = 0.5;
 
-void check(bool ok, const char* field, const std::string& range, double value) {
-  if (!ok) {
-    std::ostringstream os;
-    os << "LocalMappingOptions::" << field << ": must be " << range << ", got " << value;
-    throw Error(os.str());
-  }
+void check(bool ok, const char* field, const char* range, double value) {
+  requireOptionRange(ok, std::string("LocalMappingOptions::") + field, range, value);
 }
 
 }  // namespace

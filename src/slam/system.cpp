@@ -13,19 +13,19 @@ void SystemOptions::validate() const {
 }
 
 void useOrbSlam2Fallback(TrackingOptions& o) {
-  o.referenceRetryRatio = o.referenceRatio;
-  o.referencePnP = false;
-  o.relocalizeAtOnce = false;
+  o.frame.referenceRetryRatio = o.frame.referenceRatio;
+  o.frame.referencePnP = false;
+  o.relocalizer.relocalizeAtOnce = false;
 }
 
 void useOrbSlam2MonocularRules(SystemOptions& o) {
   o.mapping.mono.enabled = false;
-  o.tracking.monoRotationKeyFrameGap = 0;
+  o.tracking.keyFrames.monoRotationKeyFrameGap = 0;
 }
 
 void useOrbSlam2RgbdKeyFrameRules(SystemOptions& o) {
-  o.tracking.rgbdKeyFrameMinPoints = 0;
-  o.tracking.rgbdMinTrackedWithDepth = 0;
+  o.tracking.keyFrames.rgbdKeyFrameMinPoints = 0;
+  o.tracking.keyFrames.rgbdMinTrackedWithDepth = 0;
 }
 
 namespace {

@@ -20,7 +20,7 @@ struct SystemOptions {
   bool sequential = false;  // local mapping inline after every frame (bit-for-bit repeatable)
   TrackingOptions tracking;
   LocalMappingOptions mapping;
-  // Throws Error naming the option (TrackingOptions::<field>, LocalMappingOptions::<field>).
+  // Throws Error naming the option (<Struct>::<field>).
   void validate() const;
 };
 
@@ -29,9 +29,9 @@ struct SystemOptions {
 // no relocalization of the failed frame at once.
 void useOrbSlam2Fallback(TrackingOptions& o);
 // No monocular scale guards (run --mono-guards no): MonocularTriangulationOptions::enabled and
-// TrackingOptions::monoRotationKeyFrameGap off.
+// KeyFramePolicyOptions::monoRotationKeyFrameGap off.
 void useOrbSlam2MonocularRules(SystemOptions& o);
-// No RGB-D far points (run --far-points no): TrackingOptions::rgbdKeyFrameMinPoints and
+// No RGB-D far points (run --far-points no): KeyFramePolicyOptions::rgbdKeyFrameMinPoints and
 // rgbdMinTrackedWithDepth off.
 void useOrbSlam2RgbdKeyFrameRules(SystemOptions& o);
 

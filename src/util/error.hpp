@@ -17,4 +17,8 @@ class Error : public std::runtime_error {
       : std::runtime_error(file + ":" + std::to_string(line) + ": " + problem) {}
 };
 
+// For the validate() of options structs: throws Error("<option>: must be <range>, got <value>")
+// unless ok, where option names the field (e.g. "LocalMappingOptions::fuseRadius").
+void requireOptionRange(bool ok, const std::string& option, const std::string& range, double value);
+
 }  // namespace interpslam

@@ -268,9 +268,9 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   auto jumps = [&](float retryRatio, bool pnp, bool atOnce) {
     SystemOptions o;
     o.sequential = true;
-    o.tracking.referenceRetryRatio = retryRatio;
-    o.tracking.referencePnP = pnp;
-    o.tracking.relocalizeAtOnce = atOnce;
+    o.tracking.frame.referenceRetryRatio = retryRatio;
+    o.tracking.frame.referencePnP = pnp;
+    o.tracking.relocalizer.relocalizeAtOnce = atOnce;
     System system(s, o);
     trackFirstFrames(system, sc, base);
     system.tracking().setAllowReset(false);  // a lost jump must not reset the map
@@ -337,7 +337,7 @@ TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
   auto turnBack = [&](bool atOnce) {
     SystemOptions o;
     o.sequential = true;
-    o.tracking.relocalizeAtOnce = atOnce;
+    o.tracking.relocalizer.relocalizeAtOnce = atOnce;
     System system(s, o);
     trackFirstFrames(system, sc, base);
     const SE3 lastCw = *system.tracking().lastPose();

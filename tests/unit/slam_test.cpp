@@ -55,22 +55,38 @@ TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
   }
   {
     SystemOptions o;
-    o.tracking.referenceRetryRatio = 1.5f;
-    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::referenceRetryRatio"), std::string::npos);
+    o.tracking.frame.referenceRetryRatio = 1.5f;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("FrameTrackerOptions::referenceRetryRatio"),
+              std::string::npos);
   }
   {
     SystemOptions o;
-    o.tracking.relocalizationKeyFrames = 0;
-    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::relocalizationKeyFrames"),
+    o.tracking.relocalizer.relocalizationKeyFrames = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("RelocalizerOptions::relocalizationKeyFrames"),
               std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.tracking.youngMapKeyFrames = -1;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::youngMapKeyFrames"), std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.tracking.localMap.nnRatio = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMapTrackerOptions::nnRatio"), std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.tracking.initializer.searchRatio = 2;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("InitializerOptions::searchRatio"), std::string::npos);
   }
 }
 
 TEST(SlamOptions, TheStagesRefuseBadOptionsWhenMade) {
   Settings s = handSettings();
   SystemOptions o;
-  o.tracking.monoRotationKeyFrameGap = -1;
-  EXPECT_NE(errorOf([&] { System sys(s, o); }).find("TrackingOptions::monoRotationKeyFrameGap"),
+  o.tracking.keyFrames.monoRotationKeyFrameGap = -1;
+  EXPECT_NE(errorOf([&] { System sys(s, o); }).find("KeyFramePolicyOptions::monoRotationKeyFrameGap"),
             std::string::npos);
   Map map;
   LocalMappingOptions lm;
@@ -79,23 +95,24 @@ TEST(SlamOptions, TheStagesRefuseBadOptionsWhenMade) {
             std::string::npos);
   LocalMapping mapper(map, true, false);
   TrackingOptions to;
-  to.referenceRatio = 0;
-  EXPECT_NE(errorOf([&] { Tracking t(s, true, to, map, mapper); }).find("TrackingOptions::referenceRatio"),
-            std::string::npos);
+  to.frame.referenceRatio = 0;
+  EXPECT_NE(
+      errorOf([&] { Tracking t(s, true, to, map, mapper); }).find("FrameTrackerOptions::referenceRatio"),
+      std::string::npos);
 }
 
 TEST(SlamOptions, OrbSlam2PresetsSetTheirFields) {
   SystemOptions o;
   useOrbSlam2Fallback(o.tracking);
-  EXPECT_EQ(o.tracking.referenceRetryRatio, o.tracking.referenceRatio);
-  EXPECT_FALSE(o.tracking.referencePnP);
-  EXPECT_FALSE(o.tracking.relocalizeAtOnce);
+  EXPECT_EQ(o.tracking.frame.referenceRetryRatio, o.tracking.frame.referenceRatio);
+  EXPECT_FALSE(o.tracking.frame.referencePnP);
+  EXPECT_FALSE(o.tracking.relocalizer.relocalizeAtOnce);
   useOrbSlam2MonocularRules(o);
   EXPECT_FALSE(o.mapping.mono.enabled);
-  EXPECT_EQ(o.tracking.monoRotationKeyFrameGap, 0);
+  EXPECT_EQ(o.tracking.keyFrames.monoRotationKeyFrameGap, 0);
   useOrbSlam2RgbdKeyFrameRules(o);
-  EXPECT_EQ(o.tracking.rgbdKeyFrameMinPoints, 0);
-  EXPECT_EQ(o.tracking.rgbdMinTrackedWithDepth, 0);
+  EXPECT_EQ(o.tracking.keyFrames.rgbdKeyFrameMinPoints, 0);
+  EXPECT_EQ(o.tracking.keyFrames.rgbdMinTrackedWithDepth, 0);
   EXPECT_NO_THROW(o.validate());
 }
 

@@ -1,0 +1,39 @@
+#pragma once
+// The pose of one frame from its map point associations, shared by the phases of tracking (frame
+// tracker, relocalizer, local map tracker). Every function that reads map points takes the caller's
+// MapReadLock: the caller holds Map::mutex() shared.
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "map/map.hpp"
+
+namespace interpslam {
+
+// Pose-only optimization of frame.T_cw (set: the initial guess) from its associations (ORB-SLAM2's
+// PoseOptimization); marks the outliers in frame.outlier. Returns the inliers (0 with fewer than 3
+// associations, and then leaves the pose).
+int optimizeFramePose(Frame& frame, const MapReadLock& lock);
+
+// Forgets the associations marked as outliers (no map access).
+void dropOutliers(Frame& frame);
+
+// Descriptor matches (ratio and orientation tests, ORB-SLAM2's TH_LOW) of a keyframe's map points
+// against the frame's keypoints; points[m.queryIdx] is the map point of match m. Empty when the
+// keyframe has fewer than minPoints good points.
+std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& frame, float nnRatio,
+                                            int minPoints, std::vector<MapPoint*>& points,
+                                            const MapReadLock& lock);
+
+// PnP RANSAC on descriptor matches (keyframe point -> frame keypoint), then optimizeFramePose; the
+// frame keeps the PnP inliers as its associations. Returns the inliers (0: no pose).
+int poseFromMatches(Frame& frame, const std::vector<cv::DMatch>& matches,
+                    const std::vector<MapPoint*>& points, std::uint64_t seed, const MapReadLock& lock);
+
+// Follows the replacement of map points that local mapping fused (MapPoint::resolve) in the
+// frame's associations. Reads map points: hold Map::mutex() (Tracking::restore() calls it
+// without, see there).
+void resolveReplacedPoints(Frame& frame);
+
+}  // namespace interpslam
