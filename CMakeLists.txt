@@ -94,7 +94,7 @@ interpslam_module(eval DEPS interpslam_io interpslam_geometry)
 interpslam_module(synth DEPS interpslam_io interpslam_geometry TBB::tbb)
 interpslam_module(features DEPS interpslam_geometry opencv_features2d opencv_imgproc TBB::tbb)
 interpslam_module(vocabulary DEPS interpslam_features)
-interpslam_module(map DEPS interpslam_features interpslam_geometry)
+interpslam_module(map DEPS interpslam_features interpslam_geometry interpslam_vocabulary)
 interpslam_module(optim DEPS interpslam_map Ceres::ceres)
 interpslam_module(interpolation DEPS interpslam_geometry opencv_video opencv_dnn TBB::tbb)
 interpslam_module(slam SUBDIRS tracking DEPS interpslam_optim interpslam_map interpslam_vocabulary interpslam_interpolation

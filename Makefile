@@ -41,7 +41,8 @@ bench: build
 	@for b in $(BUILD)/bench/*_bench; do [ -x "$$b" ] && "$$b"; done
 
 # --- sanitizers (README "Tests"): each in its own folder, Release (-O2) plus -g, only the targets
-# its test subset needs, no benchmarks. Not yet in CI (.ci/run runs `make test` only).
+# its test subset needs, no benchmarks. .ci/run runs `make test-tsan` and `make test-asan ASAN_E2E=`
+# (the unit tests only: the e2e programs' ASan build would add minutes to CI).
 ASAN_BUILD ?= build-asan
 TSAN_BUILD ?= build-tsan
 SAN_CMAKE = -G "$(GENERATOR)" -DCMAKE_BUILD_TYPE=Release -DINTERPSLAM_BENCH=OFF
@@ -49,9 +50,10 @@ UNIT_TARGETS := $(patsubst tests/unit/%_test.cpp,unit_%,$(wildcard tests/unit/*_
 # ASan+UBSan: every unit test, and the e2e tests that are short (the CLI's eval and error
 # handling, the readers, snapshot/restore, a corrupt image midway); `make test-asan ASAN_E2E=.`
 # runs every e2e test built here (all pass; about 12 more minutes on 2 cores).
-ASAN_TARGETS := interpslam_cli $(UNIT_TARGETS) e2e_slam e2e_run_cli e2e_eval_cli e2e_synth_readers \
-                sanitizer_check_address sanitizer_check_undefined
+# ASAN_E2E empty: the unit tests only, and the e2e programs are not built.
 ASAN_E2E ?= ^(EvalCli\..*|SynthReaders\..*|SlamE2E\.(RestoringASnapshotTakesOutTheKeyFramesMadeSince|ADeferredKeyFrameIsMadeOnlyWhenCommitted)|RunCli\.(CorruptImageMidwayFailsCleanly|FallbackOrbSlam2IsRecorded))$$
+ASAN_TARGETS := interpslam_cli $(UNIT_TARGETS) sanitizer_check_address sanitizer_check_undefined \
+                $(if $(ASAN_E2E),e2e_slam e2e_run_cli e2e_eval_cli e2e_synth_readers)
 export ASAN_OPTIONS ?= halt_on_error=1:detect_leaks=1
 export UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
 # TSan: the tests that run tracking and local mapping on two threads. Pinned to one CPU: oneTBB
@@ -79,7 +81,7 @@ build-tsan: deps $(TSAN_BUILD)/CMakeCache.txt
 
 test-asan: build-asan
 	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -L '^(unit|sanitizer)$$'
-	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -L '^e2e$$' -R '$(ASAN_E2E)'
+	$(if $(ASAN_E2E),cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS) -L '^e2e$$' -R '$(ASAN_E2E)')
 
 test-tsan: build-tsan
 	cd $(TSAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure -j $(JOBS) -L '^sanitizer$$'

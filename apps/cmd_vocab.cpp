@@ -25,6 +25,7 @@ struct VocabArgs {
   int k = 10;
   int levels = 6;
   int features = 1000;
+  int every = 1;
   long long seed = 1;
   std::string out;
   bool quiet = false;
@@ -72,6 +73,7 @@ int runTrain(const VocabArgs& a) {
     throw Error("--levels must be in 1..8 (got " + std::to_string(a.levels) + ")");
   if (a.features < 1) throw Error("--features must be at least 1 (got " + std::to_string(a.features) + ")");
   if (a.seed < 0) throw Error("--seed must be non-negative (got " + std::to_string(a.seed) + ")");
+  if (a.every < 1) throw Error("--every must be at least 1 (got " + std::to_string(a.every) + ")");
   fs::path out(a.out);
   fs::path outDir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   if (!fs::is_directory(outDir))
@@ -80,7 +82,7 @@ int runTrain(const VocabArgs& a) {
   std::vector<fs::path> images;
   for (const auto& dir : a.images) {
     auto list = listTrainingImages(dir);
-    images.insert(images.end(), list.begin(), list.end());
+    for (std::size_t i = 0; i < list.size(); i += static_cast<std::size_t>(a.every)) images.push_back(list[i]);
   }
 
   auto t0 = std::chrono::steady_clock::now();
@@ -173,6 +175,7 @@ void addVocabCommand(CLI::App& root, Commands& cmds) {
   train->add_option("--k", args->k, "branching factor, 2..64 (default 10)");
   train->add_option("--levels", args->levels, "depth L, 1..8 (default 6)");
   train->add_option("--features", args->features, "ORB features per image (default 1000)");
+  train->add_option("--every", args->every, "use every N-th image of each folder (consecutive video frames are near-duplicates; default 1)");
   train->add_option("--seed", args->seed, "seed of the k-means++ seeding (default 1)");
   train->add_option("--out", args->out, "output vocabulary file (.txt: DBoW2 text; otherwise binary)")
       ->required();

@@ -14,6 +14,7 @@
 #endif
 
 #include "interpolation/separable_conv.hpp"
+#include "util/shipped_file.hpp"
 #include "util/error.hpp"
 
 namespace interpslam {
@@ -160,23 +161,7 @@ cv::Mat SepconvModel::synthesizeDepth(const cv::Mat& depth0, const cv::Mat& dept
   return out;
 }
 
-std::string findDefaultSepconvModel() {
-  std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("INTERPSLAM_MODEL_DIR")) dirs.emplace_back(env);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path dir = exe.parent_path();
-    for (const char* rel : {"../models", "../../models", "../../../models", "models"}) dirs.push_back(dir / rel);
-  }
-  dirs.emplace_back("models");
-  dirs.emplace_back("../models");
-  for (const fs::path& d : dirs) {
-    const fs::path candidate = d / kDefaultModel;
-    if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
-  }
-  return {};
-}
+std::string findDefaultSepconvModel() { return findShippedFile(kDefaultModel); }
 
 SepconvInterpolator::SepconvInterpolator(const InterpolatorOptions& options) : threads_(options.threads) {
   std::string path = options.modelPath;

@@ -10,6 +10,7 @@
 
 #include "map/frame.hpp"
 #include "map/map_point.hpp"
+#include "vocabulary/vocabulary.hpp"
 
 namespace interpslam {
 
@@ -29,6 +30,12 @@ class KeyFrame {
   const cv::Mat descriptors;
   const std::vector<float> uRight, depth;
   const FeatureGrid grid;
+  // bag-of-words vectors of the descriptors (empty without a vocabulary): written once by
+  // Map::createKeyFrame before the keyframe is published, read-only after. The direct index groups
+  // the features by their node kBowLevelsUp above the leaves (ORB-SLAM2: 4 of 6; here of 5).
+  static constexpr int kBowLevelsUp = 3;
+  BowVector bow;
+  FeatureVector bowFeatures;
 
   // --- guarded by Map::mutex()
   SE3 T_cw;

@@ -6,6 +6,10 @@ KeyFrame* Map::createKeyFrame(const Frame& frame) {
   keyFrameStore_.push_back(std::make_unique<KeyFrame>(nextKeyFrameId_++, frame));
   KeyFrame* kf = keyFrameStore_.back().get();
   keyFrames_.insert(kf);
+  if (vocabulary_ && !kf->descriptors.empty()) {
+    vocabulary_->transform(kf->descriptors, kf->bow, kf->bowFeatures, KeyFrame::kBowLevelsUp);
+    placeIndex_.add(kf->id, kf->bow);
+  }
   if (!origin_) {
     origin_ = kf;
     kf->origin = true;
@@ -21,7 +25,14 @@ MapPoint* Map::createMapPoint(const Eigen::Vector3d& Xw, KeyFrame* reference) {
 }
 
 void Map::purgeBad() {
-  for (auto it = keyFrames_.begin(); it != keyFrames_.end();) it = (*it)->bad ? keyFrames_.erase(it) : std::next(it);
+  for (auto it = keyFrames_.begin(); it != keyFrames_.end();) {
+    if ((*it)->bad) {
+      placeIndex_.erase((*it)->id);
+      it = keyFrames_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   for (auto it = mapPoints_.begin(); it != mapPoints_.end();) it = (*it)->bad ? mapPoints_.erase(it) : std::next(it);
 }
 
@@ -30,6 +41,7 @@ void Map::clear() {
   for (MapPoint* mp : mapPoints_) mp->bad = true;
   keyFrames_.clear();
   mapPoints_.clear();
+  placeIndex_.clear();
   origin_ = nullptr;
 }
 

@@ -14,6 +14,9 @@
 //    the BA solve itself runs unlocked on copies, and the write-back skips what turned bad.
 //  - MapPoint::visible/found are atomic. The track* fields of MapPoint/KeyFrame are touched only by
 //    the tracking thread, the fuse/localBA fields only by local mapping.
+//  - The place index (the keyframes' bag-of-words vectors in an inverted index, when a vocabulary
+//    is set) is map state like the rest: written by createKeyFrame / eraseKeyFrame / purgeBad /
+//    clear under the exclusive lock, queried under the shared one.
 //  - Frames are private to tracking. With --sequential everything runs on one thread and the
 //    locks are uncontended.
 #include <memory>
@@ -24,6 +27,8 @@
 
 #include "map/key_frame.hpp"
 #include "map/map_point.hpp"
+#include "vocabulary/keyframe_database.hpp"
+#include "vocabulary/vocabulary.hpp"
 
 namespace interpslam {
 
@@ -36,9 +41,25 @@ class Map {
  public:
   std::shared_mutex& mutex() const { return mutex_; }
 
+  // The vocabulary of the place index (nullptr: none, keyframes get no bag-of-words vectors). Set
+  // before the first keyframe.
+  void setVocabulary(std::shared_ptr<const Vocabulary> vocabulary) { vocabulary_ = std::move(vocabulary); }
+  const Vocabulary* vocabulary() const { return vocabulary_.get(); }
+  // The keyframes in the map by bag-of-words vector (ids are KeyFrame::id; empty without a vocabulary).
+  const KeyframeDatabase& placeIndex() const { return placeIndex_; }
+  // The keyframe of an id (any keyframe ever created, bad ones too); nullptr for an unknown id.
+  KeyFrame* keyFrameById(std::uint64_t id) const {
+    return id < keyFrameStore_.size() ? keyFrameStore_[id].get() : nullptr;
+  }
+
+  // With a vocabulary, the keyframe gets its bag-of-words vectors (KeyFrame::bow, bowFeatures) and
+  // joins the place index.
   KeyFrame* createKeyFrame(const Frame& frame);
   MapPoint* createMapPoint(const Eigen::Vector3d& Xw, KeyFrame* reference);
-  void eraseKeyFrame(KeyFrame* kf) { keyFrames_.erase(kf); }
+  void eraseKeyFrame(KeyFrame* kf) {
+    keyFrames_.erase(kf);
+    placeIndex_.erase(kf->id);
+  }
   void eraseMapPoint(MapPoint* mp) { mapPoints_.erase(mp); }
 
   std::vector<KeyFrame*> keyFrames() const { return {keyFrames_.begin(), keyFrames_.end()}; }
@@ -62,6 +83,8 @@ class Map {
   std::set<MapPoint*, ById> mapPoints_;
   std::uint64_t nextKeyFrameId_ = 0, nextPointId_ = 0;
   KeyFrame* origin_ = nullptr;
+  std::shared_ptr<const Vocabulary> vocabulary_;
+  KeyframeDatabase placeIndex_;
 };
 
 }  // namespace interpslam

@@ -14,6 +14,8 @@
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
 #include "util/progress.hpp"
+#include "util/shipped_file.hpp"
+#include "vocabulary/vocabulary.hpp"
 
 namespace interpslam {
 
@@ -116,12 +118,24 @@ RunSummary runSequence(const RunOptions& o) {
     throw Error("--synthesized-weight: must be in (0, 1], got " + std::to_string(*o.synthesizedWeight));
   const double synthesizedWeight = o.synthesizedWeight.value_or(
       settings.interpolation.synthesizedWeight.value_or(LocalMappingOptions{}.synthesizedObservationWeight));
+  std::shared_ptr<const Vocabulary> vocabulary;
+  std::string vocabularyPath;
+  if (o.vocabulary != "none") {
+    vocabularyPath = o.vocabulary.empty() ? findShippedFile(kShippedVocabulary) : o.vocabulary;
+    if (vocabularyPath.empty())
+      throw Error(std::string(kShippedVocabulary),
+                  "vocabulary not found in $INTERPSLAM_MODEL_DIR or models/ beside the executable; pass --vocab FILE "
+                  "or --vocab none");
+    vocabulary = std::make_shared<const Vocabulary>(Vocabulary::load(vocabularyPath));
+  }
+
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw Error(o.out.string(), "cannot create output folder");
 
   // --- run
   SystemOptions so;
+  so.vocabulary = vocabulary;
   so.rgbd = rgbd;
   so.sequential = o.sequential;
   so.tracking.seed = o.seed;
@@ -170,6 +184,7 @@ RunSummary runSequence(const RunOptions& o) {
     }
     if (r.state == TrackingState::Lost) ++s.lost;
     s.relocalized += r.relocalized;
+    s.placeRelocalized += r.placeRelocalized;
     s.resets += r.reset;
     s.initializations += r.initialized;
     trackMs.push_back(r.trackMs);
@@ -195,6 +210,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"reference_retry", r.referenceRetry},
                         {"reference_pnp", r.referencePnP},
                         {"rescued", r.rescued},
+                        {"place_relocalized", r.placeRelocalized},
                         {"reset", r.reset},
                         {"theta", rep.theta},
                         {"theta_predicted", rep.thetaPredicted},
@@ -257,6 +273,8 @@ RunSummary runSequence(const RunOptions& o) {
       {"tracked", s.tracked},
       {"lost", s.lost},
       {"relocalized", s.relocalized},
+      {"place_relocalized", s.placeRelocalized},
+      {"vocabulary", vocabularyPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(vocabularyPath)},
       {"resets", s.resets},
       {"initializations", s.initializations},
       {"first_tracked_frame", s.firstTrackedFrame ? nlohmann::json(*s.firstTrackedFrame) : nlohmann::json(nullptr)},

@@ -59,6 +59,10 @@ struct RunOptions {
   // LocalMappingOptions::synthesizedObservationWeight (unset: Interpolation.synthesizedWeight of the
   // settings, else the default)
   std::optional<double> synthesizedWeight;
+  // Bag-of-words vocabulary for place recognition (relocalization over the whole map): a file in
+  // either format (ISVOC1 binary, or DBoW2 text such as ORB-SLAM2's ORBvoc.txt), "" for the shipped
+  // models/orb-vocabulary-k10l5.isvoc, "none" for none (relocalization tries recent keyframes only).
+  std::string vocabulary;
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,
@@ -73,6 +77,7 @@ struct RunSummary {
   std::string mode;
   std::size_t frames = 0, tracked = 0, lost = 0, relocalized = 0, resets = 0, initializations = 0;
   std::size_t keyFrames = 0, mapPoints = 0;
+  std::size_t placeRelocalized = 0;  // relocalizations (and rescues) through the place index
   std::optional<std::size_t> firstTrackedFrame;
   TimingStats trackingMs, extractMs;
   double meanMatches = 0, meanInliers = 0;

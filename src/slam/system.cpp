@@ -41,7 +41,9 @@ System::System(const Settings& settings, const SystemOptions& options)
     : options_(validated(options)),
       map_(std::make_unique<Map>()),
       mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential, options.mapping)),
-      tracking_(std::make_unique<Tracking>(settings, options.rgbd, options.tracking, *map_, *mapper_)) {}
+      tracking_(std::make_unique<Tracking>(settings, options.rgbd, options.tracking, *map_, *mapper_)) {
+  map_->setVocabulary(options.vocabulary);
+}
 
 System::~System() { mapper_->finish(); }
 

@@ -20,6 +20,8 @@ struct SystemOptions {
   bool sequential = false;  // local mapping inline after every frame (bit-for-bit repeatable)
   TrackingOptions tracking;
   LocalMappingOptions mapping;
+  // Place recognition (Map::setVocabulary): relocalization over the whole map; nullptr: none.
+  std::shared_ptr<const Vocabulary> vocabulary;
   // Throws Error naming the option (<Struct>::<field>).
   void validate() const;
 };

@@ -189,10 +189,12 @@ bool Tracking::locate(FrameResult& r) {
 }
 
 bool Tracking::relocalize(FrameResult& r, bool lost, const MapReadLock& lock) {
-  KeyFrame* kf = relocalizer_.relocalize(current_, state_.referenceKF, r, lock);
+  KeyFrame* kf = relocalizer_.relocalize(current_, state_.referenceKF, lost, r, lock);
   if (!kf) return false;
   state_.referenceKF = kf;
-  if (lost) {  // ORB-SLAM2's rules after a relocalization (the motion model was lost with the track)
+  // ORB-SLAM2's rules after a relocalization (the motion model was lost with the track; a place
+  // candidate may be anywhere in the map, so a rescued frame counts as relocalized too)
+  if (lost || r.placeRelocalized) {
     state_.lastRelocFrameId = current_.id;
     state_.lastRelocClock = state_.clock;
   }
@@ -258,9 +260,7 @@ void Tracking::makeKeyFrame(const MapWriteLock& lock) {
   state_.lastKeyFrameClock = state_.clock;
 }
 
-void Tracking::checkReplacedInLastFrames(const MapReadLock&) { checkReplacedInLastFramesUnlocked(); }
-
-void Tracking::checkReplacedInLastFramesUnlocked() {
+void Tracking::checkReplacedInLastFrames(const MapReadLock&) {
   resolveReplacedPoints(state_.last);
   resolveReplacedPoints(state_.lastReal);
 }
@@ -293,10 +293,11 @@ void Tracking::restore(const Snapshot& s) {
   }
   state_ = s.state;
   relative_.resize(std::min(relative_.size(), s.relativeCount));
-  // points of the last frames may have been replaced or culled since the snapshot. Not under the
-  // map lock (as before the phases were split out of this class): local mapping is idle here only
-  // when the attempt made keyframes (runUntilIdle above)
-  checkReplacedInLastFramesUnlocked();
+  // points of the last frames may have been replaced or culled since the snapshot; read under the
+  // map lock: local mapping is idle here only when the attempt made keyframes (runUntilIdle above),
+  // otherwise it may be fusing points on its thread
+  std::shared_lock lock(map_.mutex());
+  checkReplacedInLastFrames(lock);
 }
 
 void Tracking::reset() {

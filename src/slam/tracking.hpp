@@ -134,7 +134,6 @@ class Tracking {
   void recordRelativePose();
   // Points of the last frames that local mapping replaced (fused) since: their survivors.
   void checkReplacedInLastFrames(const MapReadLock& lock);
-  void checkReplacedInLastFramesUnlocked();  // restore(): see there
   void reset();
 
   Settings settings_;

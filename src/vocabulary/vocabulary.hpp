@@ -20,6 +20,9 @@
 
 namespace interpslam {
 
+// The vocabulary shipped under models/ (scripts/train-vocabulary.sh; util/shipped_file.hpp finds it).
+inline constexpr const char* kShippedVocabulary = "orb-vocabulary-k10l5.isvoc";
+
 using WordId = uint32_t;
 using NodeId = uint32_t;
 // word -> TF-IDF weight, sorted by word id (DBoW2's BowVector)

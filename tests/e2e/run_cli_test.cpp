@@ -239,6 +239,26 @@ TEST_F(RunCli, FarPointsNoIsRecorded) {
   EXPECT_TRUE(stats["mono_guards"].get<bool>());
 }
 
+TEST_F(RunCli, TheShippedVocabularyIsUsedUnlessAnotherOrNoneIsGiven) {
+  TempDir out;
+  auto vocabularyOf = [&](const std::string& extra) {
+    auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                    "' --out '" + out.path().string() + "' --sequential --quiet --max-frames 3" + extra);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return nlohmann::json::parse(readText(out / "stats.json"))["vocabulary"];
+  };
+  const auto shipped = vocabularyOf("");
+  ASSERT_TRUE(shipped.is_string());
+  EXPECT_EQ(fs::path(shipped.get<std::string>()).filename(), "orb-vocabulary-k10l5.isvoc");
+  EXPECT_TRUE(vocabularyOf(" --vocab none").is_null());
+  // a DBoW2 text vocabulary (ORBvoc.txt's layout), trained here on the sequence's own images
+  TempDir v;
+  auto r = runCli("vocab train --images '" + seq().string() + "' --k 4 --levels 2 --features 200 --quiet --out '" +
+                  (v / "voc.txt").string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(vocabularyOf(" --vocab '" + (v / "voc.txt").string() + "'").get<std::string>(), (v / "voc.txt").string());
+}
+
 TEST_F(RunCli, SynthesizedWeightComesFromTheOptionTheSettingsOrTheDefault) {
   TempDir out;
   auto weightOf = [&](const std::string& extra, const fs::path& settings) {
@@ -358,6 +378,10 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-interp 99" + o, "--max-interp"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --allow-keyframes maybe" + o,
        "--allow-keyframes"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --vocab /nonexistent.isvoc" + o,
+       "/nonexistent.isvoc"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --vocab '" + settings + "'" + o,
+       "not a vocabulary"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings +
            "' --interpolator sepconv --model /nonexistent.onnx" + o,
        "/nonexistent.onnx"},

@@ -12,6 +12,8 @@
 #include "eval/ate.hpp"
 #include "geometry/se3.hpp"
 #include "slam_support.hpp"
+#include "util/shipped_file.hpp"
+#include "vocabulary/vocabulary.hpp"
 
 using namespace interpslam;
 using namespace interpslam::test;
@@ -403,4 +405,68 @@ TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
               kfLow, full, low);
   ASSERT_GE(kfFull, 3) << "the test needs synthesized keyframes";
   EXPECT_LT(low, 0.85 * full);  // measured 0.0087 vs 0.0127 m; equal when the weight is ignored
+}
+
+namespace {
+
+std::shared_ptr<const Vocabulary> shippedVocabulary() {
+  const std::string path = findShippedFile(kShippedVocabulary);
+  if (path.empty()) return nullptr;
+  return std::make_shared<const Vocabulary>(Vocabulary::load(path));
+}
+
+}  // namespace
+
+TEST(SlamE2E, AKidnappedCameraIsFoundAgainThroughThePlaceIndex) {
+  // A pan of about 1.8 rad, then 10 black frames (the camera is carried off), then the camera is
+  // back where it started, 80 frames earlier. Relocalization searches the whole map through the
+  // place index (the shipped vocabulary): the first frame back is relocalized, against a keyframe
+  // of the start, with no reset, and the poses after it agree with those of the start.
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  ScenarioOptions so;
+  so.frames = 90;
+  so.rate = 0.03;
+  so.seed = 3;
+  so.width = 320;
+  so.height = 240;
+  Scenario sc(ScenarioKind::SlowPan, so);
+  const Settings s = settingsFor(sc);
+  const Trajectory gt = sc.groundTruth();
+  const double dt = gt[1].timestamp - gt[0].timestamp;
+  const int before = 80, black = 10, after = 15;
+  SystemOptions o;
+  o.sequential = true;
+  o.vocabulary = vocabulary;
+  System system(s, o);
+  std::vector<SE3> startPose;  // T_cw estimated for frames 0 .. after-1
+  for (int i = 0; i < before; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    const FrameResult r = system.track(img.colour, img.depth, gt[i].timestamp);
+    ASSERT_TRUE(r.tracked) << i;
+    if (i < after) startPose.push_back(*r.T_cw);
+  }
+  EXPECT_GT(rotationAngle(sc.poseAt(before - 1).R.transpose() * sc.poseAt(0).R), 1.5) << "the pan should be wide";
+  double t = gt[before - 1].timestamp;
+  RenderedImage first = sc.renderFrame(0);
+  for (int k = 0; k < black; ++k) {
+    const FrameResult r = system.track(cv::Mat::zeros(first.colour.size(), first.colour.type()),
+                                       cv::Mat::zeros(first.depth.size(), first.depth.type()), t += dt);
+    EXPECT_FALSE(r.tracked) << "black frame " << k;
+    EXPECT_FALSE(r.reset) << "black frame " << k;
+  }
+  for (int i = 0; i < after; ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    const FrameResult r = system.track(img.colour, img.depth, t += dt);
+    ASSERT_TRUE(r.tracked) << "frame " << i << " after the blackout";
+    EXPECT_FALSE(r.reset);
+    if (i == 0) {
+      EXPECT_TRUE(r.relocalized);
+      EXPECT_TRUE(r.placeRelocalized);
+      EXPECT_GE(r.placeCandidates, 1);
+    }
+    const SE3 err = (*r.T_cw) * startPose[i].inverse();
+    EXPECT_LT(err.t.norm(), 0.02) << i;
+    EXPECT_LT(rotationAngle(err.R) * 180.0 / M_PI, 0.5) << i;
+  }
 }

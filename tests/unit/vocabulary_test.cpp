@@ -524,6 +524,12 @@ TEST(VocabCli, TrainInfoConvert) {
              "/seq/rgb' --k 4 --levels 2 --features 300 --seed 3 --quiet --out '" + d + "/again.txt'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_EQ(readText(dir / "again.txt"), readText(dir / "voc.txt"));
+
+  // --every 3 keeps images 0 and 3 of the four
+  r = runCli("vocab train --images '" + d +
+             "/seq' --every 3 --k 4 --levels 2 --features 300 --seed 3 --quiet --out '" + d + "/every.bin'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("2 images"), std::string::npos) << r.output;
 }
 
 TEST(VocabCli, BadInputIsOneLineAndExitCode2) {
@@ -552,4 +558,10 @@ TEST(VocabCli, BadInputIsOneLineAndExitCode2) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_TRUE(oneLine(r.output)) << r.output;
   EXPECT_NE(r.output.find("--k must be in 2..64"), std::string::npos) << r.output;
+
+  r = runCli("vocab train --images '" + d + "' --every 0 --quiet --out '" + d + "/v.bin'");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_TRUE(oneLine(r.output)) << r.output;
+  EXPECT_NE(r.output.find("--every must be at least 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "v.bin"));
 }

@@ -32,8 +32,7 @@ int poseFromMatches(Frame& frame, const std::vector<cv::DMatch>& matches,
                     const std::vector<MapPoint*>& points, std::uint64_t seed, const MapReadLock& lock);
 
 // Follows the replacement of map points that local mapping fused (MapPoint::resolve) in the
-// frame's associations. Reads map points: hold Map::mutex() (Tracking::restore() calls it
-// without, see there).
+// frame's associations. Reads map points: the caller holds Map::mutex() (shared at least).
 void resolveReplacedPoints(Frame& frame);
 
 }  // namespace interpslam

@@ -32,6 +32,8 @@ struct FrameResult {
   bool referenceRetry = false;    // the reference-keyframe fallback retried with the looser ratio
   bool referencePnP = false;      // ... and its pose came from PnP on its matches
   bool rescued = false;           // failed both, tracked against the relocalization candidates at once
+  bool placeRelocalized = false;  // relocalized (or rescued) against a keyframe of the place index
+  int placeCandidates = 0;        // place-index candidates tried
   bool initialized = false;       // the map was (re)initialized on this frame
   bool reset = false;             // the map was reset on this frame
   double extractMs = 0.0, trackMs = 0.0;

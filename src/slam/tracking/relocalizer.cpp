@@ -1,8 +1,12 @@
 #include "slam/tracking/relocalizer.hpp"
 
 #include <set>
+#include <unordered_set>
 
+#include "features/orb_matcher.hpp"
+#include "slam/place_recognition.hpp"
 #include "slam/tracking/frame_pose.hpp"
+#include "vocabulary/bow_matcher.hpp"
 #include "util/error.hpp"
 
 namespace interpslam {
@@ -15,13 +19,25 @@ void RelocalizerOptions::validate() const {
   check(ratio > 0 && ratio <= 1, "ratio", "in (0, 1]", ratio);
   check(minMatches >= 0, "minMatches", "at least 0", minMatches);
   check(minInliers >= 0, "minInliers", "at least 0", minInliers);
+  check(placeRatio > 0 && placeRatio <= 1, "placeRatio", "in (0, 1]", placeRatio);
+  check(placeMinInliers >= 0, "placeMinInliers", "at least 0", placeMinInliers);
+  check(placeSearchRadius > 0, "placeSearchRadius", "above 0", placeSearchRadius);
 }
 
 Relocalizer::Relocalizer(const RelocalizerOptions& options, const Map& map, std::uint64_t seed)
     : options_(options), map_(map), seed_(seed) {}
 
-KeyFrame* Relocalizer::relocalize(Frame& current, KeyFrame* reference, FrameResult& r,
+KeyFrame* Relocalizer::relocalize(Frame& current, KeyFrame* reference, bool lost, FrameResult& r,
                                   const MapReadLock& lock) const {
+  std::set<KeyFrame*, ById> tried;
+  if (lost)
+    if (KeyFrame* kf = byPlace(current, tried, r, lock)) return kf;
+  if (KeyFrame* kf = byRecent(current, reference, tried, r, lock)) return kf;
+  return lost ? nullptr : byPlace(current, tried, r, lock);
+}
+
+KeyFrame* Relocalizer::byRecent(Frame& current, KeyFrame* reference, std::set<KeyFrame*, ById>& tried,
+                                FrameResult& r, const MapReadLock& lock) const {
   // Candidate keyframes: the most recent ones and the last reference keyframe's neighbours.
   std::vector<KeyFrame*> all = map_.keyFrames();
   std::vector<KeyFrame*> candidates;
@@ -38,6 +54,7 @@ KeyFrame* Relocalizer::relocalize(Frame& current, KeyFrame* reference, FrameResu
     add(*it);
 
   for (KeyFrame* kf : candidates) {
+    tried.insert(kf);
     std::vector<MapPoint*> mps;
     auto matches = matchKeyFramePoints(*kf, current, options_.ratio, options_.minMatches, mps, lock);
     if (static_cast<int>(matches.size()) < options_.minMatches) continue;
@@ -45,6 +62,98 @@ KeyFrame* Relocalizer::relocalize(Frame& current, KeyFrame* reference, FrameResu
     if (good < options_.minInliers) continue;
     dropOutliers(current);
     r.matches = good;
+    return kf;
+  }
+  return nullptr;
+}
+
+namespace {
+
+// ORB-SLAM2's SearchByProjection(Frame, KeyFrame, ...) of relocalization: the keyframe's points the
+// frame has not matched, projected with the frame's pose, searched in a window. Adds the matches to
+// the frame's associations and returns how many.
+int searchKeyFramePoints(Frame& current, const KeyFrame& kf, float radius, int maxDistance) {
+  std::unordered_set<const MapPoint*> have(current.points.begin(), current.points.end());
+  std::vector<MapPoint*> points;
+  ProjectionQuery query;
+  const PinholeCamera& cam = current.rig->camera;
+  const cv::Rect2f& b = current.rig->bounds;
+  for (int i = 0; i < kf.size(); ++i) {
+    MapPoint* mp = kf.points[i];
+    if (!mp || mp->bad || have.count(mp)) continue;
+    const Eigen::Vector3d Xc = (*current.T_cw) * mp->position;
+    if (Xc.z() <= 0) continue;
+    const Eigen::Vector2d uv = cam.project(Xc);
+    if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
+    points.push_back(mp);
+    query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+    query.octaves.push_back(kf.keysUn[i].octave);
+    query.angles.push_back(kf.keysUn[i].angle);
+    query.descriptors.push_back(kf.descriptors.row(i));
+  }
+  if (points.empty()) return 0;
+  ProjectionSearchOptions opt;
+  opt.radius = radius;
+  opt.levelsBelow = 1;
+  opt.levelsAbove = 1;
+  opt.maxDistance = maxDistance;
+  opt.nnRatio = 1.0f;
+  opt.checkOrientation = true;
+  std::vector<uint8_t> available(current.size());
+  for (int i = 0; i < current.size(); ++i) available[i] = current.points[i] == nullptr;
+  std::vector<int> matches;
+  const int n = OrbMatcher::searchByProjection(query, current.grid, current.descriptors, current.scale->scale, opt,
+                                               matches, available);
+  for (std::size_t k = 0; k < matches.size(); ++k)
+    if (matches[k] >= 0) current.points[matches[k]] = points[k];
+  return n;
+}
+
+}  // namespace
+
+KeyFrame* Relocalizer::byPlace(Frame& current, const std::set<KeyFrame*, ById>& tried, FrameResult& r,
+                               const MapReadLock& lock) const {
+  const Vocabulary* voc = map_.vocabulary();
+  if (!voc || current.descriptors.empty()) return nullptr;
+  BowVector bow;
+  FeatureVector features;
+  voc->transform(current.descriptors, bow, features, KeyFrame::kBowLevelsUp);
+  std::vector<float> frameAngles(current.keysUn.size());
+  for (std::size_t i = 0; i < frameAngles.size(); ++i) frameAngles[i] = current.keysUn[i].angle;
+  BowMatchOptions bo;
+  bo.nnRatio = options_.placeRatio;
+  for (KeyFrame* kf : relocalizationCandidatesOf(map_, bow)) {
+    if (tried.count(kf)) continue;
+    ++r.placeCandidates;
+    std::vector<uint8_t> usable(kf->size(), 0);
+    std::vector<float> kfAngles(kf->size());
+    for (int i = 0; i < kf->size(); ++i) {
+      usable[i] = kf->points[i] && !kf->points[i]->bad;
+      kfAngles[i] = kf->keysUn[i].angle;
+    }
+    std::vector<int> byWord;
+    if (matchByWords(kf->bowFeatures, kf->descriptors, kfAngles, usable, features, current.descriptors, frameAngles,
+                     bo, byWord) < options_.minMatches)
+      continue;
+    std::vector<cv::DMatch> matches;
+    std::vector<MapPoint*> mps;
+    for (int i = 0; i < kf->size(); ++i)
+      if (byWord[i] >= 0) {
+        matches.emplace_back(static_cast<int>(mps.size()), byWord[i], 0.f);
+        mps.push_back(kf->points[i]);
+      }
+    int good = poseFromMatches(current, matches, mps, seed_, lock);
+    if (good < options_.minInliers) continue;
+    dropOutliers(current);
+    if (good < options_.placeMinInliers &&
+        good + searchKeyFramePoints(current, *kf, options_.placeSearchRadius, OrbMatcher::TH_HIGH) >=
+            options_.placeMinInliers) {
+      good = optimizeFramePose(current, lock);
+      dropOutliers(current);
+    }
+    if (good < options_.placeMinInliers) continue;
+    r.matches = good;
+    r.placeRelocalized = true;
     return kf;
   }
   return nullptr;

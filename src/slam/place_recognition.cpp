@@ -1,0 +1,61 @@
+#include "slam/place_recognition.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+namespace interpslam {
+
+std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVector& bow,
+                                                  const PlaceQueryOptions& options) {
+  std::vector<KeyFrame*> out;
+  if (!map.vocabulary() || bow.empty()) return out;
+  // keyframes sharing words with the frame, and how many
+  std::map<KeyFrame*, int, ById> shared;
+  int maxCommon = 0;
+  for (const auto& [id, n] : map.placeIndex().sharedWords(bow)) {
+    KeyFrame* kf = map.keyFrameById(id);
+    if (!kf || kf->bad) continue;
+    shared[kf] = n;
+    maxCommon = std::max(maxCommon, n);
+  }
+  if (shared.empty()) return out;
+  const int minCommon = static_cast<int>(options.minCommonWordsRatio * maxCommon);
+  std::map<KeyFrame*, double, ById> score;
+  for (const auto& [kf, n] : shared)
+    if (n > minCommon) score[kf] = Vocabulary::score(bow, kf->bow);
+  if (score.empty()) return out;
+  // accumulated over covisible neighbours that also scored; the best of each group represents it
+  struct Group {
+    KeyFrame* best;
+    double accumulated;
+  };
+  std::vector<Group> groups;
+  double bestAccumulated = 0;
+  for (const auto& [kf, s] : score) {
+    double acc = s, bestScore = s;
+    KeyFrame* best = kf;
+    for (KeyFrame* n : kf->bestCovisibles(options.covisiblesPerCandidate)) {
+      auto it = score.find(n);
+      if (it == score.end()) continue;
+      acc += it->second;
+      if (it->second > bestScore) {
+        bestScore = it->second;
+        best = n;
+      }
+    }
+    groups.push_back({best, acc});
+    bestAccumulated = std::max(bestAccumulated, acc);
+  }
+  std::stable_sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) {
+    if (a.accumulated != b.accumulated) return a.accumulated > b.accumulated;
+    return a.best->id < b.best->id;
+  });
+  std::set<KeyFrame*, ById> taken;
+  for (const Group& g : groups)
+    if (g.accumulated >= options.minAccumulatedRatio * bestAccumulated && taken.insert(g.best).second)
+      out.push_back(g.best);
+  return out;
+}
+
+}  // namespace interpslam
