@@ -80,4 +80,18 @@ void resolveReplacedPoints(Frame& frame) {
     if (mp && mp->bad) mp = mp->resolve();
 }
 
+void addProjectedPoint(ProjectedPoints& c, MapPoint* mp, const SE3& T_cw, const CameraRig& rig,
+                       const cv::KeyPoint& key, const cv::Mat& descriptor) {
+  const Eigen::Vector3d Xc = T_cw * mp->position;
+  if (Xc.z() <= 0) return;
+  const Eigen::Vector2d uv = rig.camera.project(Xc);
+  const cv::Rect2f& b = rig.bounds;
+  if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) return;
+  c.points.push_back(mp);
+  c.query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+  c.query.octaves.push_back(key.octave);
+  c.query.angles.push_back(key.angle);
+  c.query.descriptors.push_back(descriptor);
+}
+
 }  // namespace interpslam

@@ -16,6 +16,17 @@ namespace interpslam {
 // associations, and then leaves the pose).
 int optimizeFramePose(Frame& frame, const MapReadLock& lock);
 
+// Map points projected with a pose, as the query of a projection search (OrbMatcher::searchByProjection).
+struct ProjectedPoints {
+  std::vector<MapPoint*> points;
+  ProjectionQuery query;
+};
+// Adds mp, observed as keypoint `key` with descriptor row `descriptor`, when it projects in front of
+// the camera T_cw and inside the rig's bounds (the octave and angle of `key` are its prediction).
+// Reads the point's position: the caller holds Map::mutex() shared.
+void addProjectedPoint(ProjectedPoints& c, MapPoint* mp, const SE3& T_cw, const CameraRig& rig,
+                       const cv::KeyPoint& key, const cv::Mat& descriptor);
+
 // Forgets the associations marked as outliers (no map access).
 void dropOutliers(Frame& frame);
 

@@ -26,16 +26,6 @@ FrameTracker::FrameTracker(const FrameTrackerOptions& options, const CameraRig& 
                            std::uint64_t seed)
     : options_(options), rig_(rig), scale_(scale), seed_(seed) {}
 
-namespace {
-
-// Projection search of `points` (world positions + descriptors + predicted octave + angles) into frame.
-struct Candidates {
-  std::vector<MapPoint*> points;
-  ProjectionQuery query;
-};
-
-}  // namespace
-
 bool FrameTracker::trackWithMotionModel(Frame& current, const Frame& last, const Frame& lastReal,
                                         const SE3& velocity, FrameResult& r, const MapReadLock& lock) const {
   current.T_cw = velocity * (*last.T_cw);
@@ -47,8 +37,7 @@ bool FrameTracker::trackWithMotionModel(Frame& current, const Frame& last, const
   // points that the synthesized frame lacks, with descriptors from a real image; LastReal
   // (monocular) gets the last real frame's points only, the synthesized frames give just the
   // predicted pose
-  Candidates c;
-  const PinholeCamera& cam = rig_.camera;
+  ProjectedPoints c;
   std::unordered_set<const MapPoint*> seen;
   const bool afterSynth = !current.synthetic && last.synthetic && lastReal.T_cw && lastReal.size() > 0;
   const bool lastRealOnly = afterSynth && options_.afterSynthesized == AfterSynthesized::LastReal;
@@ -60,16 +49,7 @@ bool FrameTracker::trackWithMotionModel(Frame& current, const Frame& last, const
     for (int i = 0; i < f->size(); ++i) {
       MapPoint* mp = f->points[i];
       if (!mp || mp->bad || f->outlier[i] || (extra && !seen.insert(mp).second)) continue;
-      Eigen::Vector3d Xc = (*current.T_cw) * mp->position;
-      if (Xc.z() <= 0) continue;
-      Eigen::Vector2d uv = cam.project(Xc);
-      const cv::Rect2f& b = rig_.bounds;
-      if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
-      c.points.push_back(mp);
-      c.query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
-      c.query.octaves.push_back(f->keysUn[i].octave);
-      c.query.angles.push_back(f->keysUn[i].angle);
-      c.query.descriptors.push_back(f->descriptors.row(i));
+      addProjectedPoint(c, mp, *current.T_cw, rig_, f->keysUn[i], f->descriptors.row(i));
     }
   }
   if (c.points.empty()) return false;

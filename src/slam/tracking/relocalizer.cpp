@@ -74,24 +74,13 @@ namespace {
 // the frame's associations and returns how many.
 int searchKeyFramePoints(Frame& current, const KeyFrame& kf, float radius, int maxDistance) {
   std::unordered_set<const MapPoint*> have(current.points.begin(), current.points.end());
-  std::vector<MapPoint*> points;
-  ProjectionQuery query;
-  const PinholeCamera& cam = current.rig->camera;
-  const cv::Rect2f& b = current.rig->bounds;
+  ProjectedPoints c;
   for (int i = 0; i < kf.size(); ++i) {
     MapPoint* mp = kf.points[i];
-    if (!mp || mp->bad || have.count(mp)) continue;
-    const Eigen::Vector3d Xc = (*current.T_cw) * mp->position;
-    if (Xc.z() <= 0) continue;
-    const Eigen::Vector2d uv = cam.project(Xc);
-    if (uv.x() < b.x || uv.x() > b.x + b.width || uv.y() < b.y || uv.y() > b.y + b.height) continue;
-    points.push_back(mp);
-    query.positions.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
-    query.octaves.push_back(kf.keysUn[i].octave);
-    query.angles.push_back(kf.keysUn[i].angle);
-    query.descriptors.push_back(kf.descriptors.row(i));
+    if (mp && !mp->bad && !have.count(mp))
+      addProjectedPoint(c, mp, *current.T_cw, *current.rig, kf.keysUn[i], kf.descriptors.row(i));
   }
-  if (points.empty()) return 0;
+  if (c.points.empty()) return 0;
   ProjectionSearchOptions opt;
   opt.radius = radius;
   opt.levelsBelow = 1;
@@ -102,10 +91,10 @@ int searchKeyFramePoints(Frame& current, const KeyFrame& kf, float radius, int m
   std::vector<uint8_t> available(current.size());
   for (int i = 0; i < current.size(); ++i) available[i] = current.points[i] == nullptr;
   std::vector<int> matches;
-  const int n = OrbMatcher::searchByProjection(query, current.grid, current.descriptors, current.scale->scale, opt,
-                                               matches, available);
+  const int n = OrbMatcher::searchByProjection(c.query, current.grid, current.descriptors, current.scale->scale,
+                                               opt, matches, available);
   for (std::size_t k = 0; k < matches.size(); ++k)
-    if (matches[k] >= 0) current.points[matches[k]] = points[k];
+    if (matches[k] >= 0) current.points[matches[k]] = c.points[k];
   return n;
 }
 
