@@ -48,8 +48,11 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "Monocular runs on a dataset with depth: compare each new keyframe's point depths with the "
                 "measured depth (its scale, map units per metre, in stats.json and the summary)");
   app->add_option("--vocab", o->vocabulary,
-                  "Bag-of-words vocabulary for relocalization over the whole map: ISVOC1 binary or DBoW2 text "
-                  "(ORB-SLAM2's ORBvoc.txt); none: recent keyframes only (default: the shipped one)");
+                  "Bag-of-words vocabulary for relocalization over the whole map and loop closing: ISVOC1 binary or "
+                  "DBoW2 text (ORB-SLAM2's ORBvoc.txt); none: recent keyframes only, no loop closing (default: the "
+                  "shipped one)");
+  app->add_flag("--no-loop", o->noLoop,
+                "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, app] {

@@ -148,6 +148,7 @@ Settings loadSettings(const fs::path& path) {
   in.synthesizedWeight = r.number("Interpolation.synthesizedWeight", 1e-6, 1.0);
   in.policy = r.text("Interpolation.policy", {"off", "paper", "always", "adaptive"}).value_or("");
   in.interpolator = r.text("Interpolation.interpolator", {"blend", "flow", "sepconv"}).value_or("");
+  s.loopClosing = r.flag("loopClosing");
   return s;
 }
 
@@ -199,6 +200,7 @@ void writeSettings(const fs::path& path, const Settings& s, const std::string& c
   if (in.synthesizedWeight) real("Interpolation.synthesizedWeight", *in.synthesizedWeight);
   if (!in.policy.empty()) o << "Interpolation.policy: \"" << in.policy << "\"\n";
   if (!in.interpolator.empty()) o << "Interpolation.interpolator: \"" << in.interpolator << "\"\n";
+  if (s.loopClosing) line("loopClosing", *s.loopClosing ? 1 : 0);
   f.commit();
 }
 

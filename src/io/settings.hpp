@@ -41,6 +41,8 @@ struct Settings {
   bool hasDepthMapFactor = false;
   OrbSettings orb;
   InterpolationSettings interpolation;
+  // loop closing on (1) or off (0); unset: on (ORB-SLAM3's key "loopClosing")
+  std::optional<bool> loopClosing;
 
   double baseline() const { return camera.fx > 0 ? bf / camera.fx : 0.0; }
   // ORB-SLAM2: points closer than bf * ThDepth / fx metres are "close".

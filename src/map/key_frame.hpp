@@ -45,6 +45,7 @@ class KeyFrame {
   std::vector<int> orderedWeights;
   KeyFrame* parent = nullptr;
   std::set<KeyFrame*, ById> children;
+  std::set<KeyFrame*, ById> loopEdges;  // keyframes a loop closure joined this one to (never culled)
   bool bad = false;
   bool origin = false;
   bool culled = false;  // removed by keyframe culling (setBad); the trajectory follows T_cp to the parent

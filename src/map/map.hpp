@@ -17,6 +17,12 @@
 //  - The place index (the keyframes' bag-of-words vectors in an inverted index, when a vocabulary
 //    is set) is map state like the rest: written by createKeyFrame / eraseKeyFrame / purgeBad /
 //    clear under the exclusive lock, queried under the shared one.
+//  - Loop closing (slam/loop_closing) detects and computes a loop under the shared lock, and
+//    corrects the map (poses, points, fusion, the essential graph; the result of a global bundle
+//    adjustment) under the exclusive one, but only with the FrameGate closed (tracking between two
+//    real frames, no attempt of the interpolation layer open, see slam/frame_gate.hpp) and local
+//    mapping idle; it logs each correction (addCorrection) so that tracking can carry the poses of
+//    its last frames into the corrected map. The global bundle adjustment solves unlocked on copies.
 //  - Frames are private to tracking. With --sequential everything runs on one thread and the
 //    locks are uncontended.
 #include <memory>
@@ -25,6 +31,7 @@
 #include <shared_mutex>
 #include <vector>
 
+#include "geometry/umeyama.hpp"
 #include "map/key_frame.hpp"
 #include "map/map_point.hpp"
 #include "vocabulary/keyframe_database.hpp"
@@ -70,6 +77,19 @@ class Map {
   std::uint64_t pointsCreated() const { return nextPointId_; }
   KeyFrame* origin() const { return origin_; }
 
+  // Loop closing's corrections of the map, in order: each the similarity that takes world
+  // coordinates near the keyframe where it was made from before the correction to after it (a loop
+  // closure, a global bundle adjustment). Tracking and the interpolation layer carry the poses they
+  // keep between frames through them (correctionSince). Under mutex() like the rest.
+  void addCorrection(const Similarity& S) { corrections_.push_back(S); }
+  std::size_t corrections() const { return corrections_.size(); }
+  // The corrections from index `since` on, composed (identity when none).
+  Similarity correctionSince(std::size_t since) const {
+    Similarity S;
+    for (std::size_t i = since; i < corrections_.size(); ++i) S = corrections_[i] * S;
+    return S;
+  }
+
   // Drops keyframes and points flagged bad from the active sets.
   void purgeBad();
   // Forgets the active map (tracking reset); objects stay allocated until the Map dies.
@@ -85,6 +105,7 @@ class Map {
   KeyFrame* origin_ = nullptr;
   std::shared_ptr<const Vocabulary> vocabulary_;
   KeyframeDatabase placeIndex_;
+  std::vector<Similarity> corrections_;
 };
 
 }  // namespace interpslam

@@ -23,6 +23,17 @@ void classify(const BundleProblem& p, const PinholeCamera& cam, double bf, const
   }
 }
 
+class AbortCallback : public ceres::IterationCallback {
+ public:
+  explicit AbortCallback(const std::atomic<bool>* abort) : abort_(abort) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return abort_ && abort_->load() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* abort_;
+};
+
 }  // namespace
 
 BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf, const BundleOptions& opt) {
@@ -91,8 +102,11 @@ BundleResult bundleAdjust(BundleProblem& p, const PinholeCamera& cam, double bf,
     so.max_num_iterations = iterations;
     so.num_threads = opt.threads;
     so.logging_type = ceres::SILENT;
+    AbortCallback abortCallback(opt.abort);
+    if (opt.abort) so.callbacks.push_back(&abortCallback);
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
+    if (opt.abort && opt.abort->load()) res.aborted = true;
     if (first) res.initialCost = summary.initial_cost;
     res.finalCost = summary.final_cost;
   };

@@ -4,6 +4,7 @@
 // with Huber kernels, then observations that are outliers by chi-square (or behind the camera)
 // are dropped and a second pass runs without kernels; the final classification is returned.
 // Points are eliminated first (Schur). No Ceres types in this header.
+#include <atomic>
 #include <vector>
 
 #include <Eigen/Core>
@@ -48,12 +49,16 @@ struct BundleOptions {
   // 7scenes-a 60.2 / 66.2 / 62.6 / 60.3 / 61.3 mm; 30 (near-exact depth) is best on the perfect
   // synthetic depth but 107 mm on 7scenes-a. The chi-square outlier tests keep ORB-SLAM2's form.
   double disparityWeight = 2.0;
+  // Set (by another thread) to stop the solve after the current iteration (a global bundle
+  // adjustment that a newer loop closure made obsolete); BundleResult::aborted says so.
+  const std::atomic<bool>* abort = nullptr;
 };
 
 struct BundleResult {
   std::vector<char> outlier;  // per observation, after the final pass
   int outliers = 0;
   double initialCost = 0, finalCost = 0;
+  bool aborted = false;
 };
 
 BundleResult bundleAdjust(BundleProblem& problem, const PinholeCamera& camera, double bf,

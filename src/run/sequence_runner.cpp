@@ -144,6 +144,8 @@ RunSummary runSequence(const RunOptions& o) {
   if (o.farPoints == "no") useOrbSlam2RgbdKeyFrameRules(so);
   so.mapping.synthesizedObservationWeight = synthesizedWeight;
   if (o.fallback == "orbslam2") useOrbSlam2Fallback(so.tracking);
+  so.loop.enabled = !o.noLoop && settings.loopClosing.value_or(true);
+  so.loop.seed = o.seed;
   System system(settings, so);
   InterpolatingTracker tracker(system, ic, settings.camera);
   std::size_t n = (dataset->size() + o.stride - 1) / o.stride;
@@ -259,6 +261,30 @@ RunSummary runSequence(const RunOptions& o) {
   writeTumTrajectory(s.trajectoryFile, system.trajectory());
   writeTumTrajectory(s.keyFramesFile, system.keyFrameTrajectory());
   LocalMappingStats ms = system.mappingStats();
+  const LoopClosingStats ls = system.loopStats();
+  nlohmann::json loops = nlohmann::json::array();
+  for (const LoopRecord& l : ls.loops)
+    loops.push_back({{"keyframe", l.keyFrameId},
+                     {"loop_keyframe", l.loopKeyFrameId},
+                     {"timestamp", l.timestamp},
+                     {"loop_timestamp", l.loopTimestamp},
+                     {"matches", l.matches},
+                     {"correction_m", l.correctionMetres},
+                     {"correction_deg", l.correctionDeg},
+                     {"scale", l.scale}});
+  const nlohmann::json loopJson = {{"enabled", so.loop.enabled && vocabulary != nullptr},
+                                   {"keyframes_checked", ls.keyFramesChecked},
+                                   {"candidates", ls.candidates},
+                                   {"rejected_by_geometry", ls.sim3Rejected},
+                                   {"loops_closed", ls.loops.size()},
+                                   {"loops", loops},
+                                   {"global_bundle_adjustments", ls.globalBundleAdjustments},
+                                   {"global_bundle_aborted", ls.globalBundleAborted},
+                                   {"detect_ms", ls.detectMs},
+                                   {"correct_ms", ls.correctMs},
+                                   {"global_bundle_ms", ls.globalBundleMs}};
+  s.loopsClosed = ls.loops.size();
+  s.globalBundleAdjustments = ls.globalBundleAdjustments;
   nlohmann::json kfDepths = nlohmann::json::array();
   for (const auto& k : system.keyFrameMedianDepths())
     kfDepths.push_back({{"timestamp", k.timestamp}, {"synthetic", k.synthetic}, {"median_depth", k.medianDepth}});
@@ -314,6 +340,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"bundle_adjustments", ms.bundleAdjustments},
         {"total_ms", ms.totalMs},
         {"bundle_ms", ms.bundleMs}}},
+      {"loop_closing", loopJson},
       {"keyframe_depths", kfDepths},
       {"depth_check",
        o.depthCheck ? nlohmann::json({{"keyframes", s.depthChecked},
@@ -336,6 +363,11 @@ std::string formatRunSummary(const RunSummary& s) {
   std::snprintf(buf, sizeof buf, "map: %zu keyframes, %zu points;  matches/frame %.0f, inliers/frame %.0f\n",
                 s.keyFrames, s.mapPoints, s.meanMatches, s.meanInliers);
   os << buf;
+  if (s.loopsClosed > 0) {
+    std::snprintf(buf, sizeof buf, "loops closed %zu, global bundle adjustments %zu\n", s.loopsClosed,
+                  s.globalBundleAdjustments);
+    os << buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "tracking time per frame: median %.1f ms, mean %.1f, p95 %.1f, max %.1f  (ORB extraction median "
                 "%.1f ms)\n",

@@ -63,6 +63,8 @@ struct RunOptions {
   // either format (ISVOC1 binary, or DBoW2 text such as ORB-SLAM2's ORBvoc.txt), "" for the shipped
   // models/orb-vocabulary-k10l5.isvoc, "none" for none (relocalization tries recent keyframes only).
   std::string vocabulary;
+  // Loop closing off (also the settings' loopClosing: 0). Without a vocabulary no loop is detected.
+  bool noLoop = false;
 };
 
 // The interpolation configuration of a run: defaults, then the settings' Interpolation.* keys,
@@ -78,6 +80,7 @@ struct RunSummary {
   std::size_t frames = 0, tracked = 0, lost = 0, relocalized = 0, resets = 0, initializations = 0;
   std::size_t keyFrames = 0, mapPoints = 0;
   std::size_t placeRelocalized = 0;  // relocalizations (and rescues) through the place index
+  std::size_t loopsClosed = 0, globalBundleAdjustments = 0;
   std::optional<std::size_t> firstTrackedFrame;
   TimingStats trackingMs, extractMs;
   double meanMatches = 0, meanInliers = 0;

@@ -74,7 +74,19 @@ InterpolatingTracker::Verdict InterpolatingTracker::judge(const Attempt& a, Real
   return scheduler_.collapsed(a.real.inliers, lastInliers_) ? Verdict::Collapsed : Verdict::Accepted;
 }
 
+void InterpolatingTracker::followMapCorrections() {
+  const std::size_t n = system_.mapCorrections();
+  if (n == mapCorrections_) return;
+  const Similarity Sinv = system_.correctionSince(mapCorrections_).inverse();
+  mapCorrections_ = n;
+  for (std::optional<SE3>* T : {&prevPose_, &prevPrevPose_})
+    if (*T) **T = (Similarity(**T) * Sinv).toSE3();
+  if (realVelocity_) realVelocity_->t /= Sinv.scale;
+}
+
 RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Mat& depth, double timestamp) {
+  System::FrameScope scope(system_);
+  followMapCorrections();
   RealFrameReport report;
   Tracking& tracking = system_.tracking();
   imageRotationTried_ = false;

@@ -68,6 +68,8 @@ class InterpolatingTracker {
   // comes).
   enum class Verdict { Accepted, Collapsed, Failed };
   Verdict judge(const Attempt& a, RealFrameReport& report) const;
+  // Carries the poses kept between real frames through the map's corrections (loop closing).
+  void followMapCorrections();
   Attempt attempt(int n, const cv::Mat& image, const cv::Mat& depth, double timestamp, bool hint,
                   RealFrameReport& report);
 
@@ -85,6 +87,7 @@ class InterpolatingTracker {
   bool imageRotationTried_ = false;
   std::uint64_t pairKeys_ = 0;  // InterpolationInput::pairKey of the last attempt
   std::optional<Eigen::Matrix3d> imageRotation_;
+  std::size_t mapCorrections_ = 0;
 };
 
 }  // namespace interpslam

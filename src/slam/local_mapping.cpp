@@ -10,6 +10,7 @@
 #include "geometry/se3.hpp"
 #include "geometry/triangulation.hpp"
 #include "slam/map_bundle.hpp"
+#include "slam/point_fusion.hpp"
 #include "util/error.hpp"
 
 namespace interpslam {
@@ -38,12 +39,7 @@ Eigen::Matrix3d fundamental12(const KeyFrame& k1, const KeyFrame& k2) {
 // Chi-square bounds at 95% (reprojection errors in units of the keypoint level's sigma):
 constexpr double kChi2OneDof = 3.84;      // distance to an epipolar line
 constexpr double kChi2TwoDof = 5.991;     // a monocular reprojection (triangulation)
-constexpr double kChi2TwoDofFuse = 5.99;  // the same in fusion (ORB-SLAM2 rounds it there)
 constexpr double kChi2ThreeDof = 7.8;     // with the virtual right coordinate (RGB-D)
-// A point can be matched between 0.8 x its smallest and 1.2 x its largest distance (the scale
-// pyramid's range, as Frame::isInFrustum), and only from within 60 degrees of its mean view (cos 0.5).
-constexpr float kMinDistanceFactor = 0.8f, kMaxDistanceFactor = 1.2f;
-constexpr double kMinViewCos = 0.5;
 
 void check(bool ok, const char* field, const char* range, double value) {
   requireOptionRange(ok, std::string("LocalMappingOptions::") + field, range, value);
@@ -202,7 +198,7 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
     bool enoughKeyFrames = false;
     {
       std::unique_lock lock(map_.mutex());
-      searchInNeighbors(kf);
+      searchInNeighbors(kf, lock);
       // under the lock: tracking adds keyframes on its thread
       enoughKeyFrames = map_.numKeyFrames() > static_cast<std::size_t>(options_.bundleAdjustmentMinKeyFrames);
     }
@@ -226,9 +222,12 @@ void LocalMapping::processKeyFrame(KeyFrame* kf) {
     cullKeyFrames(kf);
     map_.purgeBad();
   }
-  std::lock_guard lock(statsMutex_);
-  stats_.keyFramesProcessed++;
-  stats_.totalMs += msSince(t0);
+  {
+    std::lock_guard lock(statsMutex_);
+    stats_.keyFramesProcessed++;
+    stats_.totalMs += msSince(t0);
+  }
+  if (keyFrameSink_ && !kf->synthetic) keyFrameSink_(kf);
 }
 
 void LocalMapping::processNewKeyFrame(KeyFrame* kf) {
@@ -455,67 +454,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
   stats_.pointsTriangulated += created;
 }
 
-int LocalMapping::fuse(KeyFrame* target, const std::vector<MapPoint*>& points, float th) {
-  const PinholeCamera& cam = target->rig->camera;
-  const ScaleInfo& sc = *target->scale;
-  const Eigen::Vector3d Ow = target->cameraCenter();
-  const cv::Rect2f& b = target->rig->bounds;
-  std::vector<int> cand;
-  int fused = 0;
-  for (MapPoint* mp : points) {
-    if (!mp || mp->bad || mp->isObservedBy(target)) continue;
-    const Eigen::Vector3d Xc = target->T_cw * mp->position;
-    if (Xc.z() <= 0) continue;
-    const double u = cam.fx * Xc.x() / Xc.z() + cam.cx, v = cam.fy * Xc.y() / Xc.z() + cam.cy;
-    if (u < b.x || u > b.x + b.width || v < b.y || v > b.y + b.height) continue;
-    const Eigen::Vector3d PO = mp->position - Ow;
-    const float dist = static_cast<float>(PO.norm());
-    if (dist < kMinDistanceFactor * mp->minDistance || dist > kMaxDistanceFactor * mp->maxDistance) continue;
-    if (PO.dot(mp->normal) < kMinViewCos * dist) continue;
-    const int level = sc.predictLevel(mp->maxDistance, dist);
-    const float radius = th * sc.scale[level];
-    target->grid.featuresInArea(static_cast<float>(u), static_cast<float>(v), radius, std::max(0, level - 1), level,
-                                cand);
-    const double ur = u - target->rig->bf / Xc.z();
-    int bestDist = 256, bestIdx = -1;
-    for (int idx : cand) {
-      const cv::KeyPoint& k = target->keysUn[idx];
-      const double du = u - k.pt.x, dv = v - k.pt.y;
-      double e2 = du * du + dv * dv;
-      double chi = kChi2TwoDofFuse;
-      if (hasRightCoordinate(target->uRight[idx])) {
-        const double dr = ur - target->uRight[idx];
-        e2 += dr * dr;
-        chi = kChi2ThreeDof;
-      }
-      if (e2 * sc.invSigma2[k.octave] > chi) continue;
-      int d = descriptorDistance(mp->descriptor, 0, target->descriptors, idx);
-      if (d < bestDist) {
-        bestDist = d;
-        bestIdx = idx;
-      }
-    }
-    if (bestIdx < 0 || bestDist > OrbMatcher::TH_LOW) continue;
-    MapPoint* existing = target->points[bestIdx];
-    if (existing && !existing->bad) {
-      if (existing == mp) continue;
-      if (existing->numObservations > mp->numObservations) {
-        mp->replaceWith(existing);
-        map_.eraseMapPoint(mp);
-      } else {
-        existing->replaceWith(mp);
-        map_.eraseMapPoint(existing);
-      }
-    } else {
-      mp->addObservation(target, bestIdx);
-      target->addPoint(mp, bestIdx);
-    }
-    ++fused;
-  }
-  return fused;
-}
-
-void LocalMapping::searchInNeighbors(KeyFrame* kf) {
+void LocalMapping::searchInNeighbors(KeyFrame* kf, const MapWriteLock& lock) {
   const int nn = rgbd_ ? options_.neighboursRgbd : options_.neighboursMono;
   std::vector<KeyFrame*> targets;
   std::set<KeyFrame*, ById> seen{kf};
@@ -530,20 +469,20 @@ void LocalMapping::searchInNeighbors(KeyFrame* kf) {
 
   int fused = 0;
   std::vector<MapPoint*> own = kf->goodPoints();
-  for (KeyFrame* t : targets) fused += fuse(t, own, options_.fuseRadius);
+  for (KeyFrame* t : targets) fused += fusePoints(map_, t, own, {options_.fuseRadius}, lock);
   std::vector<MapPoint*> candidates;
   std::set<MapPoint*, ById> cseen;
   for (KeyFrame* t : targets)
     for (MapPoint* mp : t->points)
       if (mp && !mp->bad && cseen.insert(mp).second) candidates.push_back(mp);
-  fused += fuse(kf, candidates, options_.fuseRadius);
+  fused += fusePoints(map_, kf, candidates, {options_.fuseRadius}, lock);
   for (MapPoint* mp : kf->points)
     if (mp && !mp->bad) {
       mp->computeDistinctiveDescriptor();
       mp->updateNormalAndDepth();
     }
   kf->updateConnections();
-  std::lock_guard lock(statsMutex_);
+  std::lock_guard statsLock(statsMutex_);
   stats_.pointsFused += fused;
 }
 
@@ -552,7 +491,7 @@ void LocalMapping::cullKeyFrames(KeyFrame* kf) {
   int culled = 0;
   std::vector<KeyFrame*> neighbours = kf->ordered;
   for (KeyFrame* k2 : neighbours) {
-    if (k2->bad || k2->origin) continue;
+    if (k2->bad || k2->origin || !k2->loopEdges.empty()) continue;  // a loop's keyframes stay (ORB-SLAM2)
     int redundant = 0, total = 0;
     for (int i = 0; i < k2->size(); ++i) {
       MapPoint* mp = k2->points[i];

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <list>
 #include <mutex>
 #include <thread>
@@ -136,6 +137,9 @@ class LocalMapping {
   // Processes what is queued, then stops the worker.
   void finish();
   LocalMappingStats stats() const;
+  // Called with every real keyframe once processed (loop closing's queue), on the mapping thread;
+  // set before the first keyframe.
+  void setKeyFrameSink(std::function<void(KeyFrame*)> sink) { keyFrameSink_ = std::move(sink); }
 
  private:
   void worker();
@@ -143,8 +147,7 @@ class LocalMapping {
   void processNewKeyFrame(KeyFrame* kf);
   void cullRecentPoints(KeyFrame* kf);
   void createNewMapPoints(KeyFrame* kf);
-  void searchInNeighbors(KeyFrame* kf);
-  int fuse(KeyFrame* target, const std::vector<MapPoint*>& points, float th);
+  void searchInNeighbors(KeyFrame* kf, const MapWriteLock& lock);
   void cullKeyFrames(KeyFrame* kf);
 
   Map& map_;
@@ -161,6 +164,7 @@ class LocalMapping {
   std::list<MapPoint*> recentPoints_;
   mutable std::mutex statsMutex_;
   LocalMappingStats stats_;
+  std::function<void(KeyFrame*)> keyFrameSink_;
   std::thread thread_;
 };
 

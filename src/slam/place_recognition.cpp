@@ -6,8 +6,13 @@
 
 namespace interpslam {
 
-std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVector& bow,
-                                                  const PlaceQueryOptions& options) {
+namespace {
+
+// DetectRelocalizationCandidates and DetectLoopCandidates share this: the keyframes sharing words
+// (but those in `exclude`), scored when they share enough, accumulated over covisible neighbours;
+// only keyframes scoring >= minScore start a group.
+std::vector<KeyFrame*> candidatesOf(const Map& map, const BowVector& bow, const std::set<const KeyFrame*>& exclude,
+                                    double minScore, const PlaceQueryOptions& options) {
   std::vector<KeyFrame*> out;
   if (!map.vocabulary() || bow.empty()) return out;
   // keyframes sharing words with the frame, and how many
@@ -15,7 +20,7 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
   int maxCommon = 0;
   for (const auto& [id, n] : map.placeIndex().sharedWords(bow)) {
     KeyFrame* kf = map.keyFrameById(id);
-    if (!kf || kf->bad) continue;
+    if (!kf || kf->bad || exclude.count(kf)) continue;
     shared[kf] = n;
     maxCommon = std::max(maxCommon, n);
   }
@@ -33,6 +38,7 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
   std::vector<Group> groups;
   double bestAccumulated = 0;
   for (const auto& [kf, s] : score) {
+    if (s < minScore) continue;
     double acc = s, bestScore = s;
     KeyFrame* best = kf;
     for (KeyFrame* n : kf->bestCovisibles(options.covisiblesPerCandidate)) {
@@ -56,6 +62,20 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
     if (g.accumulated >= options.minAccumulatedRatio * bestAccumulated && taken.insert(g.best).second)
       out.push_back(g.best);
   return out;
+}
+
+}  // namespace
+
+std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVector& bow,
+                                                  const PlaceQueryOptions& options) {
+  return candidatesOf(map, bow, {}, 0.0, options);
+}
+
+std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
+                                        const PlaceQueryOptions& options) {
+  std::set<const KeyFrame*> exclude{&kf};
+  for (const auto& [n, w] : kf.connections) exclude.insert(n);
+  return candidatesOf(map, kf.bow, exclude, minScore, options);
 }
 
 }  // namespace interpslam

@@ -1,6 +1,6 @@
 #pragma once
 // Place recognition on the map's place index (Map::placeIndex, bag-of-words vectors of the
-// keyframes): ORB-SLAM2's KeyFrameDatabase::DetectRelocalizationCandidates. The caller holds
+// keyframes): ORB-SLAM2's KeyFrameDatabase::DetectRelocalizationCandidates and DetectLoopCandidates. The caller holds
 // Map::mutex() (shared at least) for the whole call and while it uses the keyframes returned.
 #include <vector>
 
@@ -21,5 +21,11 @@ struct PlaceQueryOptions {
 // its best-scoring keyframe. Empty without a vocabulary or when nothing shares a word.
 std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVector& bow,
                                                   const PlaceQueryOptions& options = {});
+
+// Keyframes that may close a loop with kf (ORB-SLAM2's DetectLoopCandidates): as above for kf's
+// vector, but never kf or a keyframe connected to it in the covisibility graph, and only keyframes
+// scoring at least minScore (the lowest score of kf's connected keyframes) start a group.
+std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
+                                        const PlaceQueryOptions& options = {});
 
 }  // namespace interpslam

@@ -10,6 +10,7 @@ namespace interpslam {
 void SystemOptions::validate() const {
   tracking.validate();
   mapping.validate();
+  loop.validate();
 }
 
 void useOrbSlam2Fallback(TrackingOptions& o) {
@@ -41,25 +42,52 @@ System::System(const Settings& settings, const SystemOptions& options)
     : options_(validated(options)),
       map_(std::make_unique<Map>()),
       mapper_(std::make_unique<LocalMapping>(*map_, options.rgbd, !options.sequential, options.mapping)),
+      loopCloser_(std::make_unique<LoopClosing>(*map_, *mapper_, gate_, options.rgbd, !options.sequential, options.loop)),
       tracking_(std::make_unique<Tracking>(settings, options.rgbd, options.tracking, *map_, *mapper_)) {
   map_->setVocabulary(options.vocabulary);
+  if (options.loop.enabled && options.vocabulary)
+    mapper_->setKeyFrameSink([this](KeyFrame* kf) { loopCloser_->insertKeyFrame(kf); });
 }
 
-System::~System() { mapper_->finish(); }
+System::~System() {
+  mapper_->finish();
+  loopCloser_->finish();
+}
+
+System::FrameScope::FrameScope(System& system) : system_(system) { system_.gate_.enter(); }
+
+System::FrameScope::~FrameScope() {
+  if (system_.gate_.leave() && system_.options_.sequential) system_.loopCloser_->runUntilIdle();
+}
 
 FrameResult System::track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic) {
+  FrameScope scope(*this);
   FrameResult r = tracking_->track(image, depth, timestamp, synthetic);
   if (options_.sequential) mapper_->runUntilIdle();
   return r;
 }
 
 bool System::commitDeferredKeyFrame() {
+  FrameScope scope(*this);
   const bool made = tracking_->commitDeferredKeyFrame();
   if (made && options_.sequential) mapper_->runUntilIdle();
   return made;
 }
 
-void System::finish() { mapper_->runUntilIdle(); }
+void System::finish() {
+  mapper_->runUntilIdle();
+  loopCloser_->runUntilIdle();
+}
+
+std::size_t System::mapCorrections() const {
+  std::shared_lock lock(map_->mutex());
+  return map_->corrections();
+}
+
+Similarity System::correctionSince(std::size_t since) const {
+  std::shared_lock lock(map_->mutex());
+  return map_->correctionSince(since);
+}
 
 Trajectory System::trajectory() const {
   std::shared_lock lock(map_->mutex());

@@ -1,6 +1,8 @@
 #pragma once
 // System: the SLAM pipeline for one sequence. Tracking runs on the caller's thread; local mapping
-// runs on its own thread, or inline after every frame with `sequential` (bit-for-bit repeatable).
+// and loop closing (with its global bundle adjustment) run on their own threads, or inline with
+// `sequential` (bit-for-bit repeatable): local mapping after every frame, loop closing after every
+// real frame (FrameScope).
 #include <memory>
 #include <optional>
 #include <vector>
@@ -8,7 +10,9 @@
 #include "io/settings.hpp"
 #include "io/trajectory.hpp"
 #include "map/map.hpp"
+#include "slam/frame_gate.hpp"
 #include "slam/local_mapping.hpp"
+#include "slam/loop_closing.hpp"
 #include "slam/tracking.hpp"
 
 namespace interpslam {
@@ -20,6 +24,7 @@ struct SystemOptions {
   bool sequential = false;  // local mapping inline after every frame (bit-for-bit repeatable)
   TrackingOptions tracking;
   LocalMappingOptions mapping;
+  LoopClosingOptions loop;  // needs a vocabulary (without one no loop is detected)
   // Place recognition (Map::setVocabulary): relocalization over the whole map; nullptr: none.
   std::shared_ptr<const Vocabulary> vocabulary;
   // Throws Error naming the option (<Struct>::<field>).
@@ -42,12 +47,27 @@ class System {
   System(const Settings& settings, const SystemOptions& options);
   ~System();
 
+  // One real frame with everything tracked for it (the interpolation layer's synthesized frames and
+  // attempts): loop closing does not correct the map inside it; with `sequential` it runs when the
+  // outermost scope ends. track() opens one itself; nest freely, on the tracking thread.
+  class FrameScope {
+   public:
+    explicit FrameScope(System& system);
+    ~FrameScope();
+    FrameScope(const FrameScope&) = delete;
+    FrameScope& operator=(const FrameScope&) = delete;
+
+   private:
+    System& system_;
+  };
+
   // image: grey or BGR; depth: CV_32F metres (RGB-D) or empty. Synthetic frames are tracked like
   // real ones but never appear in trajectory().
   FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic = false);
   // Tracking::commitDeferredKeyFrame(), then (sequential) local mapping as after track().
   bool commitDeferredKeyFrame();
-  // Lets local mapping finish its queue (call before reading the final trajectory).
+  // Lets local mapping and loop closing finish their queues and a running global bundle adjustment
+  // (call before reading the final trajectory, outside any FrameScope).
   void finish();
 
   // T_wc of every tracked real frame, from its reference keyframe's final pose.
@@ -73,6 +93,11 @@ class System {
   const Tracking& tracking() const { return *tracking_; }
   Tracking& tracking() { return *tracking_; }
   LocalMappingStats mappingStats() const { return mapper_->stats(); }
+  LoopClosingStats loopStats() const { return loopCloser_->stats(); }
+  // The map's corrections so far and their composition since a count (Map::correctionSince): a
+  // caller that keeps poses between frames carries them through.
+  std::size_t mapCorrections() const;
+  Similarity correctionSince(std::size_t since) const;
   std::size_t numKeyFrames() const;
   std::size_t numMapPoints() const;
 
@@ -80,6 +105,8 @@ class System {
   SystemOptions options_;
   std::unique_ptr<Map> map_;
   std::unique_ptr<LocalMapping> mapper_;
+  FrameGate gate_;
+  std::unique_ptr<LoopClosing> loopCloser_;
   std::unique_ptr<Tracking> tracking_;
 };
 

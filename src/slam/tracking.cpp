@@ -109,6 +109,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
   auto t0 = std::chrono::steady_clock::now();
   if (!synthetic) ++state_.clock;
   pendingKeyFrame_ = false;
+  followMapCorrections();
   current_ = makeFrame(image, depth, timestamp, synthetic, r.extractMs);
   r.frameId = current_.id;
   r.timestamp = timestamp;
@@ -129,6 +130,23 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
   r.state = state_.tracking;
   r.trackMs = msSince(t0);
   return r;
+}
+
+void Tracking::followMapCorrections() {
+  MapReadLock lock(map_.mutex());
+  if (map_.corrections() == state_.mapCorrections) return;
+  const Similarity S = map_.correctionSince(state_.mapCorrections);
+  state_.mapCorrections = map_.corrections();
+  // world coordinates x' = S x: a pose T_cw becomes T_cw S^-1 (without the scale), a motion's
+  // translation scales with the map
+  const Similarity Sinv = S.inverse();
+  auto move = [&](std::optional<SE3>& T) {
+    if (T) T = (Similarity(*T) * Sinv).toSE3();
+  };
+  move(state_.last.T_cw);
+  move(state_.lastReal.T_cw);
+  move(state_.lastKnownPose);
+  if (state_.velocity) state_.velocity->t *= S.scale;
 }
 
 void Tracking::initialize(FrameResult& r) {

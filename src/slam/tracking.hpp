@@ -135,6 +135,9 @@ class Tracking {
   // Points of the last frames that local mapping replaced (fused) since: their survivors.
   void checkReplacedInLastFrames(const MapReadLock& lock);
   void reset();
+  // Carries the poses kept between frames through the map's corrections since the last frame
+  // (loop closing, Map::correctionSince).
+  void followMapCorrections();
 
   Settings settings_;
   TrackingOptions options_;

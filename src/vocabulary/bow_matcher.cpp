@@ -28,7 +28,8 @@ void checkIndices(const FeatureVector& fv, const cv::Mat& d, const char* what) {
 
 int matchByWords(const FeatureVector& featuresA, const cv::Mat& descriptorsA, std::span<const float> anglesA,
                  std::span<const uint8_t> usableA, const FeatureVector& featuresB, const cv::Mat& descriptorsB,
-                 std::span<const float> anglesB, const BowMatchOptions& options, std::vector<int>& matches) {
+                 std::span<const float> anglesB, const BowMatchOptions& options, std::vector<int>& matches,
+                 std::span<const uint8_t> usableB) {
   checkDescriptors(descriptorsA, "descriptors of A");
   checkDescriptors(descriptorsB, "descriptors of B");
   checkIndices(featuresA, descriptorsA, "the feature vector of A");
@@ -37,6 +38,8 @@ int matchByWords(const FeatureVector& featuresA, const cv::Mat& descriptorsA, st
                         anglesB.size() == static_cast<std::size_t>(descriptorsB.rows);
   matches.assign(static_cast<std::size_t>(descriptorsA.rows), -1);
   std::vector<uint8_t> taken(static_cast<std::size_t>(descriptorsB.rows), 0);
+  // features of B that may not be matched count as taken
+  for (std::size_t ib = 0; ib < usableB.size() && ib < taken.size(); ++ib) taken[ib] = usableB[ib] ? 0 : 1;
   RotationHistogram hist;
   int n = 0;
   // both maps are sorted by node: walk them together

@@ -30,6 +30,8 @@ struct BetweenFrames {
   std::uint64_t lastRelocFrameId = 0, lastRelocClock = 0;
   std::uint64_t lostSince = 0;  // clock when tracking was lost
   int matchesInliers = 0;       // inliers of the last local-map step (the keyframe decision)
+  // Map::corrections() that the poses above are expressed after (loop closing moves the map)
+  std::size_t mapCorrections = 0;
 };
 
 }  // namespace interpslam
