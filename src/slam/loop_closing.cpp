@@ -112,6 +112,7 @@ void LoopClosingOptions::validate() const {
   check(fuseRadius > 0, "fuseRadius", "positive", fuseRadius);
   check(essentialGraphMinWeight >= 0, "essentialGraphMinWeight", "at least 0", essentialGraphMinWeight);
   check(essentialGraphIterations >= 1, "essentialGraphIterations", "at least 1", essentialGraphIterations);
+  check(globalBundleMaxChi2 > 0, "globalBundleMaxChi2", "positive", globalBundleMaxChi2);
   check(globalBundleIterations >= 1, "globalBundleIterations", "at least 1", globalBundleIterations);
 }
 
@@ -577,6 +578,14 @@ void LoopClosing::globalBundleAdjustment(std::uint64_t loopIndex) {
         auto it = kfIndex.find(k);
         if (it == kfIndex.end()) continue;
         const cv::KeyPoint& kp = k->keysUn[idx];
+        // an observation the correction left far off (a wrong match, or one that the Sim3 of a
+        // loop's two sides cannot both explain) would dominate the solve with a meaningless
+        // linearization: left out (not removed; local mapping's BA judges it later)
+        const Eigen::Vector3d Xc = k->T_cw * mp->position;
+        if (!(Xc.z() > 0)) continue;
+        const double chi2 = (k->rig->camera.project(Xc) - Eigen::Vector2d(kp.pt.x, kp.pt.y)).squaredNorm() *
+                            k->scale->invSigma2[kp.octave];
+        if (!(chi2 <= options_.globalBundleMaxChi2)) continue;
         p.observations.push_back({it->second, pi, {kp.pt.x, kp.pt.y}, k->uRight[idx], k->scale->invSigma2[kp.octave]});
         any = true;
       }

@@ -49,6 +49,10 @@ struct LoopClosingOptions {
   int essentialGraphIterations = 20;
   bool globalBundleAdjustment = true;
   int globalBundleIterations = 10;
+  // The global BA leaves out observations whose chi-square (pixels^2 / sigma^2 of the level) after
+  // the correction exceeds this (5.5 pixels at level 0, five times the 95% bound), and those behind the camera (this
+  // project's; ORB-SLAM2 keeps them all).
+  double globalBundleMaxChi2 = 30.0;
   std::uint64_t seed = 0;  // RANSAC
   // Throws Error naming the option (LoopClosingOptions::<field>).
   void validate() const;

@@ -470,3 +470,78 @@ TEST(SlamE2E, AKidnappedCameraIsFoundAgainThroughThePlaceIndex) {
     EXPECT_LT(rotationAngle(err.R) * 180.0 / M_PI, 0.5) << i;
   }
 }
+
+namespace {
+
+// A monocular drive through the street scenario (620x188, noise 1), sequential, with the shipped
+// vocabulary; loop closing on or off.
+struct StreetRun {
+  Trajectory groundTruth, estimate;
+  LoopClosingStats loops;
+  std::size_t tracked = 0;
+  double pathMetres = 0;
+};
+
+StreetRun driveStreets(int frames, std::uint64_t seed, bool loopClosing,
+                       const std::shared_ptr<const Vocabulary>& vocabulary) {
+  ScenarioOptions so;
+  so.frames = frames;
+  so.width = 620;
+  so.height = 188;
+  so.noiseSigma = 1.0;
+  so.seed = seed;
+  Scenario sc(ScenarioKind::StreetTurns, so);
+  SystemOptions o;
+  o.rgbd = false;
+  o.sequential = true;
+  o.vocabulary = vocabulary;
+  o.loop.enabled = loopClosing;
+  System system(settingsFor(sc), o);
+  StreetRun run;
+  run.groundTruth = sc.groundTruth();
+  for (int i = 0; i < sc.frames(); ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    run.tracked += system.track(img.colour, cv::Mat(), run.groundTruth[i].timestamp).tracked;
+  }
+  system.finish();
+  run.estimate = system.trajectory();
+  run.loops = system.loopStats();
+  run.pathMetres = pathLength(sc);
+  return run;
+}
+
+}  // namespace
+
+TEST(SlamE2E, AMonocularLapAroundTheBlockClosesItsLoopAndHalvesTheError) {
+  // The street scenario's lap returns to its start after 400 frames (360 m, four fast 90-degree
+  // corners). Monocular odometry drifts in position and scale over the lap; when the camera is back
+  // on the first street, loop closing finds the first keyframes through the place index, and the
+  // correction (Sim3, essential graph, global bundle adjustment) halves the ATE at least. Measured
+  // (seed 1): 2.91 m without, 1.14 m with; see README "Loop closing".
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  const StreetRun without = driveStreets(400, 1, false, vocabulary);
+  const StreetRun with = driveStreets(400, 1, true, vocabulary);
+  EXPECT_TRUE(without.loops.loops.empty());
+  ASSERT_FALSE(with.loops.loops.empty()) << "no loop closed";
+  const LoopRecord& loop = with.loops.loops.front();
+  EXPECT_GT(loop.timestamp, 35.0) << "closed before the camera came back";
+  EXPECT_LT(loop.loopTimestamp, 3.0) << "closed with a keyframe that is not at the start";
+  EXPECT_GE(with.loops.globalBundleAdjustments, 1u);
+  EXPECT_GE(with.tracked, 390u);
+  const double ateWithout = computeAte(without.groundTruth, without.estimate, AlignMode::Sim3).stats.rmse;
+  const double ateWith = computeAte(with.groundTruth, with.estimate, AlignMode::Sim3).stats.rmse;
+  EXPECT_LT(ateWith, 0.5 * ateWithout) << "ATE with loop closing " << ateWith << " m, without " << ateWithout << " m";
+}
+
+TEST(SlamE2E, ADriveThatNeverComesBackClosesNoLoop) {
+  // The first three sides of the block (280 frames): streets whose facades share one bank of 16
+  // textures, no place seen twice. Every candidate the place index offers must fail the geometry.
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  const StreetRun run = driveStreets(280, 2, true, vocabulary);
+  EXPECT_GT(run.loops.keyFramesChecked, 50u);
+  EXPECT_TRUE(run.loops.loops.empty()) << run.loops.loops.size() << " false loop(s), the first between keyframes at "
+                                       << run.loops.loops.front().timestamp << " s and "
+                                       << run.loops.loops.front().loopTimestamp << " s";
+}

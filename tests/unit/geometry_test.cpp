@@ -110,3 +110,89 @@ TEST(RightCoordinate, NegativeValuesAreValidOnlyTheSentinelMeansNoDepth) {
   EXPECT_TRUE(hasRightCoordinate(0.0));
   EXPECT_FALSE(hasRightCoordinate(kNoRightCoordinate));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Similarity (Sim3) and its RANSAC (loop closing)
+
+#include "geometry/sim3_ransac.hpp"
+
+#include <random>
+
+namespace {
+
+PinholeCamera sim3Camera() {
+  PinholeCamera c;
+  c.fx = c.fy = 500;
+  c.cx = 320;
+  c.cy = 240;
+  return c;
+}
+
+// Points seen by camera 2, their place in camera 1 through S12, and exact keypoints in both
+// images; the first `outliers` correspondences get a wrong point in camera 1.
+std::vector<Sim3Correspondence> sim3Matches(const Similarity& S12, int n, int outliers, std::mt19937& rng) {
+  const PinholeCamera cam = sim3Camera();
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<Sim3Correspondence> out;
+  while (static_cast<int>(out.size()) < n) {
+    Sim3Correspondence c;
+    c.p2 = Eigen::Vector3d(2 * U(rng), 1.5 * U(rng), 4 + 2 * U(rng));
+    c.p1 = S12 * c.p2;
+    if (c.p1.z() <= 0.5 || !cam.inImage(cam.project(c.p1)) || !cam.inImage(cam.project(c.p2))) continue;
+    c.uv1 = cam.project(c.p1);
+    c.uv2 = cam.project(c.p2);
+    if (static_cast<int>(out.size()) < outliers) c.p1 = S12 * Eigen::Vector3d(2 * U(rng), 1.5 * U(rng), 4 + 2 * U(rng));
+    out.push_back(c);
+  }
+  return out;
+}
+
+Similarity someSim3(double scale) {
+  return {scale, expSO3({0.05, -0.2, 0.1}), {0.3, -0.1, 0.4}};
+}
+
+}  // namespace
+
+TEST(Similarity, ComposeInverseAndPoseAgree) {
+  const Similarity S = someSim3(1.7), T(0.6, expSO3({0.3, 0.1, -0.2}), {1, 2, 3});
+  const Eigen::Vector3d p(0.2, -0.4, 2.0);
+  EXPECT_LT(((S * T) * p - S * (T * p)).norm(), 1e-12);
+  EXPECT_LT((S.inverse() * (S * p) - p).norm(), 1e-12);
+  // the pose of a scaled S_cw: same rotation, the camera centre in the scaled world
+  const SE3 pose = S.toSE3();
+  EXPECT_LT((pose.inverse().t - S.inverse().t).norm(), 1e-12);
+  EXPECT_LT((pose.R - S.R).norm(), 1e-12);
+}
+
+TEST(Sim3Ransac, RecoversTheSimilarityAndItsInliersDespiteOutliers) {
+  std::mt19937 rng(7);
+  const Similarity truth = someSim3(1.7);
+  const auto matches = sim3Matches(truth, 80, 30, rng);
+  Sim3RansacOptions o;
+  o.seed = 3;
+  const Sim3RansacResult r = estimateSim3Ransac(matches, sim3Camera(), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(r.S12.scale, 1.7, 1e-6);
+  EXPECT_LT((r.S12.R - truth.R).norm(), 1e-6);
+  EXPECT_LT((r.S12.t - truth.t).norm(), 1e-6);
+  EXPECT_EQ(r.inliers, 50);
+  for (int i = 0; i < 30; ++i) EXPECT_FALSE(r.inlier[i]) << i;
+  for (int i = 30; i < 80; ++i) EXPECT_TRUE(r.inlier[i]) << i;
+}
+
+TEST(Sim3Ransac, FixedScaleFindsTheRigidTransformAndTooFewInliersFindNothing) {
+  std::mt19937 rng(11);
+  const Similarity rigid = someSim3(1.0);
+  Sim3RansacOptions o;
+  o.fixScale = true;
+  const Sim3RansacResult r = estimateSim3Ransac(sim3Matches(rigid, 40, 10, rng), sim3Camera(), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.S12.scale, 1.0);
+  EXPECT_LT((r.S12.t - rigid.t).norm(), 1e-6);
+  // a scaled truth cannot be explained with the scale fixed: its reprojections miss
+  const Sim3RansacResult scaled = estimateSim3Ransac(sim3Matches(someSim3(2.0), 40, 0, rng), sim3Camera(), o);
+  EXPECT_LT(scaled.inliers, 40);
+  // 15 correspondences cannot reach 20 inliers
+  EXPECT_FALSE(estimateSim3Ransac(sim3Matches(rigid, 15, 0, rng), sim3Camera(), {}).found);
+  EXPECT_FALSE(estimateSim3Ransac({}, sim3Camera(), {}).found);
+}

@@ -185,3 +185,16 @@ TEST(Map, ReplacingAPointMovesItsObservations) {
   EXPECT_EQ(a->points[0], q);
   EXPECT_EQ(q->numObservations, 3);
 }
+
+TEST(Map, CorrectionsComposeInOrderFromAGivenCount) {
+  Map map;
+  EXPECT_EQ(map.corrections(), 0u);
+  const Similarity a(2.0, expSO3({0, 0.3, 0}), {1, 0, 0}), b(0.5, expSO3({0.1, 0, 0}), {0, 2, 0});
+  map.addCorrection(a);
+  map.addCorrection(b);
+  EXPECT_EQ(map.corrections(), 2u);
+  const Eigen::Vector3d p(0.3, -0.2, 1.5);
+  EXPECT_LT((map.correctionSince(0) * p - b * (a * p)).norm(), 1e-12);
+  EXPECT_LT((map.correctionSince(1) * p - b * p).norm(), 1e-12);
+  EXPECT_LT((map.correctionSince(2) * p - p).norm(), 1e-12);
+}

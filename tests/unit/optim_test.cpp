@@ -130,3 +130,77 @@ TEST(BundleAdjuster, ReducesErrorWithFixedGaugeAndFlagsOutliers) {
   for (int i = 10; i < 200; ++i) err += (p.points[i] - truthPts[i]).norm();
   EXPECT_LT(err / 190, 0.02);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Sim3 optimization and the essential graph (loop closing)
+
+#include "optim/sim3_optimizer.hpp"
+
+TEST(Sim3Optimizer, RefinesAPerturbedSimilarityAndDropsOutliers) {
+  std::mt19937 rng(5);
+  const PinholeCamera cam = camera();
+  const Similarity truth(1.4, expSO3({0.1, 0.2, -0.05}), {0.2, 0.1, -0.3});
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::normal_distribution<double> N(0, 0.5);
+  std::vector<Sim3Correspondence> m;
+  while (m.size() < 60) {
+    Sim3Correspondence c;
+    c.p2 = Eigen::Vector3d(2 * U(rng), 1.5 * U(rng), 4 + 2 * U(rng));
+    c.p1 = truth * c.p2;
+    if (c.p1.z() <= 0.5 || !cam.inImage(cam.project(c.p1)) || !cam.inImage(cam.project(c.p2))) continue;
+    c.uv1 = cam.project(c.p1) + Eigen::Vector2d(N(rng), N(rng));
+    c.uv2 = cam.project(c.p2) + Eigen::Vector2d(N(rng), N(rng));
+    if (m.size() < 8) c.uv1 += Eigen::Vector2d(30, -25);  // outliers
+    m.push_back(c);
+  }
+  Similarity S(1.2, expSO3({0.12, 0.17, -0.02}), {0.25, 0.05, -0.2});
+  std::vector<char> inlier;
+  const int n = optimizeSim3(S, m, inlier, cam);
+  EXPECT_EQ(n, 52);
+  for (int i = 0; i < 8; ++i) EXPECT_FALSE(inlier[i]);
+  EXPECT_NEAR(S.scale, 1.4, 0.02);
+  EXPECT_LT(rotationAngle(S.R * truth.R.transpose()), 0.005);
+  EXPECT_LT((S.t - truth.t).norm(), 0.03);
+}
+
+TEST(PoseGraph, ALoopEdgeSpreadsTheDriftOverTheChainAndTheFixedVertexStays) {
+  // 12 poses on a circle; odometry edges from the truth, the estimates drifted (a yaw and a scale
+  // error per step, as a monocular chain), one loop edge from the truth between the last and the first
+  constexpr int n = 12;
+  std::vector<Similarity> truth, drifted;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    const SE3 T_wc(expSO3({0, a, 0}), {5 * std::sin(a), 0, 5 * std::cos(a)});
+    truth.push_back(Similarity(T_wc.inverse()));
+  }
+  PoseGraph g;
+  g.S_iw.push_back(truth[0]);
+  for (int i = 1; i < n; ++i) {
+    const Similarity step = truth[i] * truth[i - 1].inverse();
+    const Similarity noisy = Similarity(1.03, expSO3({0, 0.02, 0}), {0, 0, 0}) * step;
+    g.S_iw.push_back(noisy * g.S_iw.back());
+  }
+  drifted = g.S_iw;
+  g.fixed.assign(n, 0);
+  g.fixed[0] = 1;
+  for (int i = 1; i < n; ++i) g.edges.push_back({i - 1, i, truth[i] * truth[i - 1].inverse()});
+  g.edges.push_back({n - 1, 0, truth[0] * truth[n - 1].inverse()});
+  auto centreError = [&](const std::vector<Similarity>& est) {
+    double worst = 0;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, (est[i].inverse().t - truth[i].inverse().t).norm());
+    return worst;
+  };
+  const double before = centreError(g.S_iw);
+  const PoseGraphResult r = optimizePoseGraph(g);
+  EXPECT_LT(r.finalCost, 1e-3 * r.initialCost);
+  EXPECT_GT(before, 1.0);
+  EXPECT_LT(centreError(g.S_iw), 0.01);
+  EXPECT_LT((g.S_iw[0].t - drifted[0].t).norm(), 1e-12);
+  // with the scale fixed the scales stay as they were
+  PoseGraph rigid = g;
+  rigid.S_iw = drifted;
+  PoseGraphOptions o;
+  o.fixScale = true;
+  optimizePoseGraph(rigid, o);
+  for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ(rigid.S_iw[i].scale, drifted[i].scale);
+}

@@ -115,3 +115,27 @@ TEST(PlaceIndex, WithoutAVocabularyNothingIsIndexed) {
   BowVector any{{0, 1.0}};
   EXPECT_TRUE(relocalizationCandidatesOf(map, any).empty());
 }
+
+TEST(PlaceIndex, LoopCandidatesAreNeitherTheKeyFrameNorItsCovisiblesAndScoreAtLeastTheMinimum) {
+  Places places;
+  Fixture fx;
+  Map map;
+  map.setVocabulary(vocabularyOf(places));
+  // two keyframes of place 1 (an old view and the current one), one of every other place
+  KeyFrame* old1 = map.createKeyFrame(fx.frame(0, places.descriptors(1)));
+  KeyFrame* place0 = map.createKeyFrame(fx.frame(1, places.descriptors(0)));
+  KeyFrame* place2 = map.createKeyFrame(fx.frame(2, places.descriptors(2)));
+  KeyFrame* current = map.createKeyFrame(fx.frame(3, places.descriptors(1)));
+  std::vector<KeyFrame*> c = loopCandidatesOf(map, *current, 0.0);
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(c.front(), old1);
+  for (KeyFrame* k : c) EXPECT_NE(k, current);
+  // a covisible neighbour is never a loop candidate (it is the local map, not a loop)
+  current->addConnection(old1, 40);
+  for (KeyFrame* k : loopCandidatesOf(map, *current, 0.0)) EXPECT_NE(k, old1);
+  current->eraseConnection(old1);
+  // no keyframe scores above 1: nothing is a candidate
+  EXPECT_TRUE(loopCandidatesOf(map, *current, 1.01).empty());
+  (void)place0;
+  (void)place2;
+}

@@ -27,9 +27,20 @@ TEST(SlamOptions, DefaultsAreValid) {
   EXPECT_NO_THROW(SystemOptions{}.validate());
   EXPECT_NO_THROW(TrackingOptions{}.validate());
   EXPECT_NO_THROW(LocalMappingOptions{}.validate());
+  EXPECT_NO_THROW(LoopClosingOptions{}.validate());
 }
 
 TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
+  {
+    SystemOptions o;
+    o.loop.bowRatio = 1.5f;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LoopClosingOptions::bowRatio"), std::string::npos);
+  }
+  {
+    SystemOptions o;
+    o.loop.globalBundleMaxChi2 = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LoopClosingOptions::globalBundleMaxChi2"), std::string::npos);
+  }
   {
     SystemOptions o;
     o.mapping.synthesizedObservationWeight = 0;
@@ -165,4 +176,40 @@ TEST(TrackingSnapshot, RestoreTakesOutTheKeyFramesAndPointsOfTheAttempt) {
   tracking.restore(snap);
   EXPECT_EQ(tracking.discardedKeyFrames(), 1u);
   EXPECT_EQ(h.map.numKeyFrames(), 2u);
+}
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "slam/frame_gate.hpp"
+
+TEST(FrameGate, ClosingWaitsForTheFrameInsideAndKeepsTheNextOneOut) {
+  FrameGate gate;
+  gate.enter();
+  gate.enter();  // nested (the interpolation layer's real frame, then System::track)
+  std::atomic<bool> closed{false};
+  std::thread closer([&] {
+    gate.close();
+    closed = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(closed) << "closed while a frame was inside";
+  EXPECT_FALSE(gate.leave());  // the inner scope
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(closed);
+  EXPECT_TRUE(gate.leave());  // the outermost
+  closer.join();
+  EXPECT_TRUE(closed);
+  std::atomic<bool> entered{false};
+  std::thread frame([&] {
+    gate.enter();
+    entered = true;
+    gate.leave();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(entered) << "a frame entered a closed gate";
+  gate.open();
+  frame.join();
+  EXPECT_TRUE(entered);
 }
