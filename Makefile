@@ -62,7 +62,7 @@ export UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
 # make every parallel_for a false report. Tracking and local mapping keep their two threads (TSan
 # finds races by happens-before, not by timing).
 TSAN_TARGETS := interpslam_cli e2e_slam e2e_run_cli sanitizer_check_thread
-TSAN_TESTS ?= ^(SlamE2E\.ThreadedLocalMappingTracksToo|RunCli\.RealtimeFeedsFramesAtTheirTimestamps)$$
+TSAN_TESTS ?= ^(SlamE2E\.ThreadedLocalMappingTracksToo|SlamE2E\.ThreadedLoopClosingCorrectsAnRgbdRoomLap|RunCli\.RealtimeFeedsFramesAtTheirTimestamps)$$
 TSAN_CPU = $(shell taskset -cp $$$$ 2>/dev/null | sed -E 's/.*: *([0-9]+).*/\1/')
 TSAN_PIN ?= $(if $(TSAN_CPU),taskset -c $(TSAN_CPU))
 export TSAN_OPTIONS ?= halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$(CURDIR)/tests/sanitizers/tsan.supp

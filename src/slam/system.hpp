@@ -66,6 +66,10 @@ class System {
   FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic = false);
   // Tracking::commitDeferredKeyFrame(), then (sequential) local mapping as after track().
   bool commitDeferredKeyFrame();
+  // Waits until local mapping has processed every keyframe so far (threaded: a caller that paces
+  // itself, as a live camera gives local mapping its time; sequential: nothing to wait for). Loop
+  // closing and a global bundle adjustment go on.
+  void waitForLocalMapping() { mapper_->runUntilIdle(); }
   // Lets local mapping and loop closing finish their queues and a running global bundle adjustment
   // (call before reading the final trajectory, outside any FrameScope).
   void finish();

@@ -517,7 +517,7 @@ TEST(SlamE2E, AMonocularLapAroundTheBlockClosesItsLoopAndHalvesTheError) {
   // corners). Monocular odometry drifts in position and scale over the lap; when the camera is back
   // on the first street, loop closing finds the first keyframes through the place index, and the
   // correction (Sim3, essential graph, global bundle adjustment) halves the ATE at least. Measured
-  // (seed 1): 2.91 m without, 1.14 m with; see README "Loop closing".
+  // (seed 1): 2.91 m without, 0.28 m with; see README "Loop closing".
   auto vocabulary = shippedVocabulary();
   ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
   const StreetRun without = driveStreets(400, 1, false, vocabulary);
@@ -532,6 +532,7 @@ TEST(SlamE2E, AMonocularLapAroundTheBlockClosesItsLoopAndHalvesTheError) {
   const double ateWithout = computeAte(without.groundTruth, without.estimate, AlignMode::Sim3).stats.rmse;
   const double ateWith = computeAte(with.groundTruth, with.estimate, AlignMode::Sim3).stats.rmse;
   EXPECT_LT(ateWith, 0.5 * ateWithout) << "ATE with loop closing " << ateWith << " m, without " << ateWithout << " m";
+  EXPECT_LT(ateWith, 0.6) << "ATE with loop closing " << ateWith << " m (measured 0.28 m)";
 }
 
 TEST(SlamE2E, ADriveThatNeverComesBackClosesNoLoop) {
@@ -544,4 +545,43 @@ TEST(SlamE2E, ADriveThatNeverComesBackClosesNoLoop) {
   EXPECT_TRUE(run.loops.loops.empty()) << run.loops.loops.size() << " false loop(s), the first between keyframes at "
                                        << run.loops.loops.front().timestamp << " s and "
                                        << run.loops.loops.front().loopTimestamp << " s";
+}
+
+TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
+  // The robot's lap (pioneer, 430 frames) in a room three times the default size, RGB-D, local
+  // mapping and loop closing on their own threads (the sanitizer job runs this under TSan): the
+  // return to the start closes a loop whose correction and global bundle adjustment reach the
+  // map while tracking goes on, and tracking follows the corrected map without a loss. Frames are
+  // paced by local mapping (unpaced, tracking outruns it and the keyframes of the return, hence
+  // the loop, vary from run to run).
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  ScenarioOptions so;
+  so.roomScale = 3.0;
+  so.noiseSigma = 2.0;
+  so.seed = 2;
+  Scenario sc(ScenarioKind::Pioneer, so);
+  SystemOptions o;
+  o.sequential = false;
+  o.vocabulary = vocabulary;
+  System system(settingsFor(sc), o);
+  const Trajectory gt = sc.groundTruth();
+  std::size_t tracked = 0;
+  for (int i = 0; i < sc.frames(); ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    tracked += system.track(img.colour, img.depth, gt[i].timestamp).tracked;
+    system.waitForLocalMapping();  // paced (a live camera gives mapping its time); loop closing runs on
+  }
+  system.finish();
+  const LoopClosingStats loops = system.loopStats();
+  EXPECT_EQ(tracked, static_cast<std::size_t>(sc.frames()));
+  ASSERT_FALSE(loops.loops.empty()) << "no loop closed";
+  EXPECT_LT(loops.loops.front().loopTimestamp - gt.front().timestamp, 3.0) << "not a loop with the start";
+  EXPECT_EQ(loops.globalBundleAdjustments + loops.globalBundleAborted, loops.loops.size());
+  // Measured 0.0118 m (0.0035 m without loop closing, 0.0028 m sequential): the lap ends with a
+  // turn on the spot at 0.10 rad/frame that stops at once, and the first frame at rest, tracked
+  // while the global BA is still solving, lands 10 cm off (the motion model predicts the turn, 56
+  // inliers pass); the 5 frames after it follow. Sequential runs apply the BA first and track it.
+  const double ate = computeAte(gt, system.trajectory(), AlignMode::Se3).stats.rmse;
+  EXPECT_LT(ate, 0.02) << "ATE rmse " << ate << " m";
 }
