@@ -549,7 +549,7 @@ TEST(SlamE2E, ADriveThatNeverComesBackClosesNoLoop) {
 
 TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
   // The robot's lap (pioneer, 430 frames) in a room three times the default size, RGB-D, local
-  // mapping and loop closing on their own threads (the sanitizer job runs this under TSan): the
+  // mapping and loop closing on their own threads (`make test-tsan TSAN_TESTS=...` runs it under TSan): the
   // return to the start closes a loop whose correction and global bundle adjustment reach the
   // map while tracking goes on, and tracking follows the corrected map without a loss. Frames are
   // paced by local mapping (unpaced, tracking outruns it and the keyframes of the return, hence
