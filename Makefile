@@ -60,14 +60,13 @@ export UBSAN_OPTIONS ?= halt_on_error=1:print_stacktrace=1
 # sizes its pool from the affinity mask, so TBB (ours and OpenCV's parallel_for) starts no worker
 # threads; its task handoff happens inside the uninstrumented libtbb, invisible to TSan, and would
 # make every parallel_for a false report. Tracking and local mapping keep their two threads (TSan
-# finds races by happens-before, not by timing). OMP_NUM_THREADS=1 for the same reason: the
-# essential graph's sparse Cholesky (SuiteSparse CHOLMOD) runs OpenMP threads in the uninstrumented
-# libgomp. The threaded loop-closing test (SlamE2E.ThreadedLoopClosingCorrectsAnRgbdRoomLap, about
+# finds races by happens-before, not by timing). (CHOLMOD's OpenMP threads, which do not follow
+# the mask: tests/sanitizers/tsan.supp.) The threaded loop-closing test (SlamE2E.ThreadedLoopClosingCorrectsAnRgbdRoomLap, about
 # 5 minutes under TSan) is left out of the default list for CI time; add it with TSAN_TESTS=...
 TSAN_TARGETS := interpslam_cli e2e_slam e2e_run_cli sanitizer_check_thread
 TSAN_TESTS ?= ^(SlamE2E\.ThreadedLocalMappingTracksToo|RunCli\.RealtimeFeedsFramesAtTheirTimestamps)$$
 TSAN_CPU = $(shell taskset -cp $$$$ 2>/dev/null | sed -E 's/.*: *([0-9]+).*/\1/')
-TSAN_PIN ?= OMP_NUM_THREADS=1 $(if $(TSAN_CPU),taskset -c $(TSAN_CPU))
+TSAN_PIN ?= $(if $(TSAN_CPU),taskset -c $(TSAN_CPU))
 export TSAN_OPTIONS ?= halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$(CURDIR)/tests/sanitizers/tsan.supp
 
 $(ASAN_BUILD)/CMakeCache.txt:
