@@ -60,6 +60,15 @@ class Reader {
     return *v == 1;
   }
 
+  std::optional<std::string> anyText(const std::string& key) const {
+    cv::FileNode n = fs_[key];
+    if (n.empty() || n.isNone()) return std::nullopt;
+    if (!n.isString()) fail(key, "expected a string, got " + describe(n));
+    std::string s = static_cast<std::string>(n);
+    if (s.empty()) fail(key, "empty");
+    return s;
+  }
+
   std::optional<std::string> text(const std::string& key, std::initializer_list<const char*> allowed) const {
     cv::FileNode n = fs_[key];
     if (n.empty() || n.isNone()) return std::nullopt;
@@ -149,6 +158,10 @@ Settings loadSettings(const fs::path& path) {
   in.policy = r.text("Interpolation.policy", {"off", "paper", "always", "adaptive"}).value_or("");
   in.interpolator = r.text("Interpolation.interpolator", {"blend", "flow", "sepconv"}).value_or("");
   s.loopClosing = r.flag("loopClosing");
+  if (auto v = r.anyText("Vocabulary.file")) {
+    fs::path p(*v);
+    s.vocabulary = *v == "none" || p.is_absolute() ? *v : (path.parent_path() / p).string();
+  }
   return s;
 }
 
@@ -201,6 +214,7 @@ void writeSettings(const fs::path& path, const Settings& s, const std::string& c
   if (!in.policy.empty()) o << "Interpolation.policy: \"" << in.policy << "\"\n";
   if (!in.interpolator.empty()) o << "Interpolation.interpolator: \"" << in.interpolator << "\"\n";
   if (s.loopClosing) line("loopClosing", *s.loopClosing ? 1 : 0);
+  if (!s.vocabulary.empty()) o << "Vocabulary.file: \"" << s.vocabulary << "\"\n";
   f.commit();
 }
 

@@ -43,6 +43,9 @@ struct Settings {
   InterpolationSettings interpolation;
   // loop closing on (1) or off (0); unset: on (ORB-SLAM3's key "loopClosing")
   std::optional<bool> loopClosing;
+  // Vocabulary.file: the bag-of-words vocabulary (either format; a relative path is relative to the
+  // settings file's folder; "none": none); empty: unset (run --vocab overrides it)
+  std::string vocabulary;
 
   double baseline() const { return camera.fx > 0 ? bf / camera.fx : 0.0; }
   // ORB-SLAM2: points closer than bf * ThDepth / fx metres are "close".

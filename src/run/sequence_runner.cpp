@@ -120,8 +120,10 @@ RunSummary runSequence(const RunOptions& o) {
       settings.interpolation.synthesizedWeight.value_or(LocalMappingOptions{}.synthesizedObservationWeight));
   std::shared_ptr<const Vocabulary> vocabulary;
   std::string vocabularyPath;
-  if (o.vocabulary != "none") {
-    vocabularyPath = o.vocabulary.empty() ? findShippedFile(kShippedVocabulary) : o.vocabulary;
+  // --vocab, else the settings' Vocabulary.file, else the shipped one
+  const std::string vocabularyChoice = o.vocabulary.empty() ? settings.vocabulary : o.vocabulary;
+  if (vocabularyChoice != "none") {
+    vocabularyPath = vocabularyChoice.empty() ? findShippedFile(kShippedVocabulary) : vocabularyChoice;
     if (vocabularyPath.empty())
       throw Error(std::string(kShippedVocabulary),
                   "vocabulary not found in $INTERPSLAM_MODEL_DIR or models/ beside the executable; pass --vocab FILE "

@@ -61,7 +61,8 @@ struct RunOptions {
   std::optional<double> synthesizedWeight;
   // Bag-of-words vocabulary for place recognition (relocalization over the whole map): a file in
   // either format (ISVOC1 binary, or DBoW2 text such as ORB-SLAM2's ORBvoc.txt), "" for the shipped
-  // models/orb-vocabulary-k10l5.isvoc, "none" for none (relocalization tries recent keyframes only).
+  // models/orb-vocabulary-k10l5.isvoc unless the settings' Vocabulary.file names one, "none" for
+  // none (relocalization tries recent keyframes only, no loop closing).
   std::string vocabulary;
   // Loop closing off (also the settings' loopClosing: 0). Without a vocabulary no loop is detected.
   bool noLoop = false;

@@ -257,6 +257,21 @@ TEST_F(RunCli, TheShippedVocabularyIsUsedUnlessAnotherOrNoneIsGiven) {
                   (v / "voc.txt").string() + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_EQ(vocabularyOf(" --vocab '" + (v / "voc.txt").string() + "'").get<std::string>(), (v / "voc.txt").string());
+  // the settings' Vocabulary.file (relative to the settings file), which --vocab overrides; and
+  // loop closing off by --no-loop or the settings' loopClosing: 0
+  writeText(v / "settings.yaml", readText(seq() / "settings.yaml") + "\nVocabulary.file: \"voc.txt\"\nloopClosing: 0\n");
+  auto statsWith = [&](const std::string& settings, const std::string& extra) {
+    auto rr = runCli("run --dataset '" + seq().string() + "' --settings '" + settings + "' --out '" +
+                     out.path().string() + "' --sequential --quiet --max-frames 3" + extra);
+    EXPECT_EQ(rr.exitCode, 0) << rr.output;
+    return nlohmann::json::parse(readText(out / "stats.json"));
+  };
+  const auto fromSettings = statsWith((v / "settings.yaml").string(), "");
+  EXPECT_EQ(fromSettings["vocabulary"].get<std::string>(), (v / "voc.txt").string());
+  EXPECT_FALSE(fromSettings["loop_closing"]["enabled"].get<bool>());
+  EXPECT_TRUE(statsWith((v / "settings.yaml").string(), " --vocab none")["vocabulary"].is_null());
+  EXPECT_TRUE(statsWith((seq() / "settings.yaml").string(), "")["loop_closing"]["enabled"].get<bool>());
+  EXPECT_FALSE(statsWith((seq() / "settings.yaml").string(), " --no-loop")["loop_closing"]["enabled"].get<bool>());
 }
 
 TEST_F(RunCli, SynthesizedWeightComesFromTheOptionTheSettingsOrTheDefault) {

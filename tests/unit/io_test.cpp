@@ -65,6 +65,31 @@ TEST(Settings, DefaultsAndInterpolationKeys) {
   EXPECT_FALSE(loadSettings(t / "d.yaml").interpolation.synthesizedWeight);
   writeText(t / "w.yaml", std::string(kMinimalSettings) + "Interpolation.synthesizedWeight: 0\n");
   EXPECT_THROW(loadSettings(t / "w.yaml"), Error) << "the weight is in (0, 1]";
+  EXPECT_EQ(loadSettings(t / "d.yaml").vocabulary, "");
+  EXPECT_FALSE(loadSettings(t / "d.yaml").loopClosing);
+}
+
+TEST(Settings, LoopClosingAndVocabularyKeys) {
+  TempDir t;
+  writeText(t / "s.yaml", std::string(kMinimalSettings) + "loopClosing: 0\nVocabulary.file: \"voc/v.isvoc\"\n");
+  const Settings s = loadSettings(t / "s.yaml");
+  ASSERT_TRUE(s.loopClosing);
+  EXPECT_FALSE(*s.loopClosing);
+  EXPECT_EQ(fs::path(s.vocabulary), t / "voc" / "v.isvoc") << "relative to the settings file's folder";
+  writeText(t / "a.yaml", std::string(kMinimalSettings) + "Vocabulary.file: \"/abs/v.txt\"\n");
+  EXPECT_EQ(loadSettings(t / "a.yaml").vocabulary, "/abs/v.txt");
+  writeText(t / "n.yaml", std::string(kMinimalSettings) + "Vocabulary.file: \"none\"\n");
+  EXPECT_EQ(loadSettings(t / "n.yaml").vocabulary, "none");
+  writeText(t / "b.yaml", std::string(kMinimalSettings) + "Vocabulary.file: 3\n");
+  EXPECT_NE(errorOf([&] { loadSettings(t / "b.yaml"); }).find("Vocabulary.file: expected a string"), std::string::npos);
+  writeText(t / "l.yaml", std::string(kMinimalSettings) + "loopClosing: 2\n");
+  EXPECT_NE(errorOf([&] { loadSettings(t / "l.yaml"); }).find("loopClosing"), std::string::npos);
+  // written and read back
+  Settings w = s;
+  writeSettings(t / "w.yaml", w);
+  const Settings r = loadSettings(t / "w.yaml");
+  EXPECT_EQ(r.vocabulary, s.vocabulary);
+  EXPECT_EQ(r.loopClosing, s.loopClosing);
 }
 
 TEST(Settings, WriteThenLoadRoundTrip) {
