@@ -74,7 +74,7 @@ bool Frame::isInFrustum(MapPoint* mp, float viewingCosLimit) const {
   const Eigen::Vector3d O = cameraCenter();
   const Eigen::Vector3d PO = mp->position - O;
   const float dist = static_cast<float>(PO.norm());
-  if (dist < 0.8f * mp->minDistance || dist > 1.2f * mp->maxDistance) return false;
+  if (!mp->inScaleRange(dist)) return false;
   const float viewCos = static_cast<float>(PO.dot(mp->normal) / dist);
   if (viewCos < viewingCosLimit) return false;
   mp->trackInView = true;

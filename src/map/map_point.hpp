@@ -64,6 +64,11 @@ class MapPoint {
   void computeDistinctiveDescriptor();
   void updateNormalAndDepth();
   int predictLevel(float distance, const KeyFrame& kf) const;
+  // Whether a camera this far away can match it: between 0.8 x its smallest and 1.2 x its largest
+  // distance (the scale pyramid's range, ORB-SLAM2's isInFrustum, Fuse and SearchByProjection).
+  bool inScaleRange(float distance) const {
+    return !(distance < 0.8f * minDistance || distance > 1.2f * maxDistance);
+  }
   float foundRatio() const { return static_cast<float>(found) / std::max(1, visible.load()); }
   // Marks bad and removes all observations from their keyframes.
   void setBad();

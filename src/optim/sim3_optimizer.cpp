@@ -97,10 +97,6 @@ struct PoseGraphCost {
   double s_;
 };
 
-bool twoSidedInlier(const Sim3Correspondence& c, const Similarity& S12, const PinholeCamera& cam, double chi2) {
-  return isSim3Inlier(c, S12, cam, chi2);
-}
-
 }  // namespace
 
 int optimizeSim3(Similarity& S12, const std::vector<Sim3Correspondence>& matches, std::vector<char>& inlier,
@@ -143,12 +139,12 @@ int optimizeSim3(Similarity& S12, const std::vector<Sim3Correspondence>& matches
   }
   Similarity S = params.value();
   for (std::size_t k = 0; k < matches.size(); ++k)
-    if (inlier[k] && !twoSidedInlier(matches[k], S, camera, o.chi2)) inlier[k] = 0;
+    if (inlier[k] && !isSim3Inlier(matches[k], S, camera, o.chi2)) inlier[k] = 0;
   if (o.secondIterations > 0) solve(o.secondIterations);
   S = params.value();
   int n = 0;
   for (std::size_t k = 0; k < matches.size(); ++k) {
-    inlier[k] = inlier[k] && twoSidedInlier(matches[k], S, camera, o.chi2);
+    inlier[k] = inlier[k] && isSim3Inlier(matches[k], S, camera, o.chi2);
     n += inlier[k];
   }
   if (S.scale > 0 && S.t.allFinite()) S12 = S;

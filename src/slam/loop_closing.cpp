@@ -25,9 +25,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// As Frame::isInFrustum and fusion: a point is matched between 0.8 x its smallest and 1.2 x its
-// largest distance, from within 60 degrees of its mean view.
-constexpr float kMinDistanceFactor = 0.8f, kMaxDistanceFactor = 1.2f;
+// As fusion: a point is matched only from within 60 degrees of its mean view.
 constexpr double kMinViewCos = 0.5;
 
 bool inBounds(const cv::Rect2f& b, double u, double v) {
@@ -57,7 +55,7 @@ int searchByProjection(const KeyFrame& kf, const Similarity& Scw, const std::vec
     if (!inBounds(kf.rig->bounds, u, v)) continue;
     const Eigen::Vector3d PO = mp->position - Ow;
     const float dist = static_cast<float>(PO.norm());
-    if (dist < kMinDistanceFactor * mp->minDistance || dist > kMaxDistanceFactor * mp->maxDistance) continue;
+    if (!mp->inScaleRange(dist)) continue;
     if (PO.dot(mp->normal) < kMinViewCos * dist) continue;
     const int level = sc.predictLevel(mp->maxDistance, dist);
     kf.grid.featuresInArea(static_cast<float>(u), static_cast<float>(v), th * sc.scale[level], std::max(0, level - 1),
@@ -337,7 +335,7 @@ bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candid
       const Eigen::Vector2d uv = cam.project(p1);
       if (!inBounds(kf->rig->bounds, uv.x(), uv.y())) continue;
       const float dist = static_cast<float>(p1.norm() / S12.scale);  // in the candidate's units
-      if (dist < kMinDistanceFactor * mp2->minDistance || dist > kMaxDistanceFactor * mp2->maxDistance) continue;
+      if (!mp2->inScaleRange(dist)) continue;
       const int level = sc.predictLevel(mp2->maxDistance, dist);
       kf->grid.featuresInArea(static_cast<float>(uv.x()), static_cast<float>(uv.y()),
                               options_.sim3SearchRadius * sc.scale[level], std::max(0, level - 1), level, near);

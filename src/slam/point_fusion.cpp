@@ -12,9 +12,7 @@ namespace {
 // Chi-square bounds at 95% in units of the keypoint level's sigma (ORB-SLAM2 rounds 5.991 here).
 constexpr double kChi2TwoDofFuse = 5.99;
 constexpr double kChi2ThreeDof = 7.8;  // with the virtual right coordinate (RGB-D)
-// A point can be matched between 0.8 x its smallest and 1.2 x its largest distance (the scale
-// pyramid's range, as Frame::isInFrustum), and only from within 60 degrees of its mean view (cos 0.5).
-constexpr float kMinDistanceFactor = 0.8f, kMaxDistanceFactor = 1.2f;
+// A point is matched only from within 60 degrees of its mean view (cos 0.5).
 constexpr double kMinViewCos = 0.5;
 
 }  // namespace
@@ -35,7 +33,7 @@ int fusePoints(Map& map, KeyFrame* target, const std::vector<MapPoint*>& points,
     if (u < b.x || u > b.x + b.width || v < b.y || v > b.y + b.height) continue;
     const Eigen::Vector3d PO = mp->position - Ow;
     const float dist = static_cast<float>(PO.norm());
-    if (dist < kMinDistanceFactor * mp->minDistance || dist > kMaxDistanceFactor * mp->maxDistance) continue;
+    if (!mp->inScaleRange(dist)) continue;
     if (PO.dot(mp->normal) < kMinViewCos * dist) continue;
     const int level = sc.predictLevel(mp->maxDistance, dist);
     const float radius = o.radius * sc.scale[level];
