@@ -2,6 +2,7 @@
 
 #include "commands.hpp"
 #include "run/sequence_runner.hpp"
+#include "util/interrupt.hpp"
 
 namespace interpslam::cli {
 
@@ -73,8 +74,15 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     }
                     if (*stride < 1) throw Error("--stride: must be a positive number of frames");
                     o->stride = static_cast<std::size_t>(*stride);
+                    InterruptGuard interrupt;  // SIGINT / SIGTERM: stop between frames, write what was done
                     RunSummary s = runSequence(*o);
                     std::printf("%s", formatRunSummary(s).c_str());
+                    if (const int sig = interruptSignal(); sig && !s.interruptedBy.empty()) {
+                      std::fflush(stdout);
+                      std::fprintf(stderr, "interpslam: run interrupted by %s after %zu of %zu frames; wrote the frames so far\n",
+                                   interruptSignalName(sig), s.frames, s.plannedFrames);
+                      return 128 + sig;  // the shell's convention for a command stopped by a signal
+                    }
                     return 0;
                   }});
 }

@@ -12,6 +12,7 @@
 #include "io/trajectory.hpp"
 #include "slam/system.hpp"
 #include "util/atomic_file.hpp"
+#include "util/interrupt.hpp"
 #include "util/error.hpp"
 #include "util/progress.hpp"
 #include "util/shipped_file.hpp"
@@ -153,6 +154,7 @@ RunSummary runSequence(const RunOptions& o) {
   std::size_t n = (dataset->size() + o.stride - 1) / o.stride;
   if (o.maxFrames) n = std::min(n, *o.maxFrames);
   RunSummary s;
+  s.plannedFrames = n;
   s.mode = rgbd ? "rgbd" : "mono";
   s.policy = toString(ic.scheduler.policy);
   s.interpolator = ic.interpolator;
@@ -166,6 +168,11 @@ RunSummary runSequence(const RunOptions& o) {
   double firstStamp = 0.0;
   std::vector<double> depthScales;
   for (std::size_t i = 0; i < n; ++i) {
+    // SIGINT / SIGTERM under an InterruptGuard (`run`): stop between frames, keep what was done
+    if (const int sig = interruptSignal()) {
+      s.interruptedBy = interruptSignalName(sig);
+      break;
+    }
     const std::size_t index = i * o.stride;
     FrameData f = dataset->load(index);
     if (o.realtime) {
@@ -298,6 +305,8 @@ RunSummary runSequence(const RunOptions& o) {
       {"seed", o.seed},
       {"stride", o.stride},
       {"frames", s.frames},
+      {"frames_planned", s.plannedFrames},
+      {"interrupted", s.interruptedBy.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.interruptedBy)},
       {"tracked", s.tracked},
       {"lost", s.lost},
       {"relocalized", s.relocalized},
@@ -395,6 +404,11 @@ std::string formatRunSummary(const RunSummary& s) {
   }
   std::snprintf(buf, sizeof buf, "wall %.1f s (%.1f frames/s)\n", s.wallSeconds, s.fps);
   os << buf;
+  if (!s.interruptedBy.empty()) {
+    std::snprintf(buf, sizeof buf, "interrupted by %s after %zu of %zu frames: the outputs hold those frames\n",
+                  s.interruptedBy.c_str(), s.frames, s.plannedFrames);
+    os << buf;
+  }
   os << "wrote " << s.trajectoryFile.string() << ", " << s.keyFramesFile.string() << ", " << s.statsFile.string()
      << "\n";
   return os.str();

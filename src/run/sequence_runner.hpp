@@ -5,7 +5,8 @@
 // keyframes.txt (TUM format), stats.json (per frame and totals; its schema lives here, next to the
 // command that documents it). It feeds frames as fast as tracking takes them or, with realtime, at
 // their timestamps, and draws the progress line. All input is checked before any work; outputs are
-// written atomically at the end, so a failed run leaves nothing half-written. RunOptions mirrors
+// written atomically at the end, so a failed run leaves nothing half-written; a run stopped by
+// SIGINT / SIGTERM (polled between frames: util/interrupt.hpp) writes the frames it has. RunOptions mirrors
 // the command line, so its errors name the flags (--stride, --interp, ...); the library below
 // names option fields and settings keys.
 #include <cstdint>
@@ -78,6 +79,10 @@ struct TimingStats {
 
 struct RunSummary {
   std::string mode;
+  std::size_t plannedFrames = 0;  // the frames the run was to process (--max-frames, --stride)
+  // SIGINT / SIGTERM stopped the run between frames ("SIGINT", "SIGTERM"; empty: it ran to the end);
+  // frames then counts the ones processed, and the outputs hold them
+  std::string interruptedBy;
   std::size_t frames = 0, tracked = 0, lost = 0, relocalized = 0, resets = 0, initializations = 0;
   std::size_t keyFrames = 0, mapPoints = 0;
   std::size_t placeRelocalized = 0;  // relocalizations (and rescues) through the place index

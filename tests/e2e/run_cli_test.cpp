@@ -1,10 +1,18 @@
 // interpslam run on small sequences written by `interpslam synth`, and its handling of bad input:
-// one error line, exit code 2, no output files.
+// one error line, exit code 2, no output files; and a run stopped by SIGINT / SIGTERM / SIGKILL.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include "io/trajectory.hpp"
 #include "test_support.hpp"
@@ -431,4 +439,87 @@ TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
   EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
   EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
+}
+
+namespace {
+
+// Starts `interpslam run ARGS` with its output into log; returns the child's pid.
+pid_t spawnRun(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> argv = {INTERPSLAM_CLI, "run"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    FILE* f = std::freopen(log.c_str(), "w", stdout);
+    if (!f || ::dup2(::fileno(stdout), 2) < 0) ::_exit(127);
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int waitStatus(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+}  // namespace
+
+class RunInterrupt : public ::testing::TestWithParam<int> {};
+
+TEST_P(RunInterrupt, WritesTheFramesSoFarAndSaysSo) {
+  // a 5-s sequence fed at its own pace, stopped after 2 s: the outputs hold the frames done, the
+  // run says it was interrupted (stats.json, one stderr line) and exits 128 + the signal
+  const int sig = GetParam();
+  TempDir t;
+  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 150 --size 320x240 --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", (t / "seq" / "settings.yaml").string(),
+                              "--out", (t / "out").string(), "--realtime", "--vocab", "none", "--quiet"},
+                             t / "log.txt");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ::kill(pid, sig);
+  const int status = waitStatus(pid);
+  const std::string log = readText(t / "log.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << log;
+  EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << log;
+  const std::string name = sig == SIGINT ? "SIGINT" : "SIGTERM";
+  EXPECT_NE(log.find("interpslam: run interrupted by " + name + " after "), std::string::npos) << log;
+  auto j = nlohmann::json::parse(readText(t / "out" / "stats.json"));
+  EXPECT_EQ(j["interrupted"], name);
+  EXPECT_EQ(j["frames_planned"], 150);
+  const std::size_t frames = j["frames"].get<std::size_t>();
+  EXPECT_LT(frames, 150u);
+  EXPECT_EQ(j["per_frame"].size(), frames);
+  Trajectory traj = readTumTrajectory(t / "out" / "trajectory.txt");
+  EXPECT_EQ(traj.size(), j["tracked"].get<std::size_t>());
+  EXPECT_TRUE(fs::exists(t / "out" / "keyframes.txt"));
+  for (const auto& e : fs::directory_iterator(t / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  std::printf("  %s after %zu of 150 frames, %zu poses written\n", name.c_str(), frames, traj.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, RunInterrupt, ::testing::Values(SIGINT, SIGTERM),
+                         [](const auto& info) { return info.param == SIGINT ? "Sigint" : "Sigterm"; });
+
+TEST(RunKilled, SigkillLeavesNoHalfWrittenFile) {
+  // outputs are written atomically at the end: a run killed midway leaves none of them
+  TempDir t;
+  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 150 --size 320x240 --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", (t / "seq" / "settings.yaml").string(),
+                              "--out", (t / "out").string(), "--realtime", "--vocab", "none", "--quiet"},
+                             t / "log.txt");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ::kill(pid, SIGKILL);
+  const int status = waitStatus(pid);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGKILL);
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
 }
