@@ -4,3 +4,7 @@ foreach(src ${bench_srcs})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE interpslam benchmark::benchmark benchmark::benchmark_main)
 endforeach()
+
+# not a Google Benchmark: a long run that samples resident memory and the map's size (README "Long runs")
+add_executable(long_run_memory ${CMAKE_CURRENT_SOURCE_DIR}/long_run_memory.cpp)
+target_link_libraries(long_run_memory PRIVATE interpslam)

@@ -585,3 +585,44 @@ TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
   const double ate = computeAte(gt, system.trajectory(), AlignMode::Se3).stats.rmse;
   EXPECT_LT(ate, 0.02) << "ATE rmse " << ate << " m";
 }
+
+TEST(SlamE2E, RevisitingARoomLapAfterLapKeepsTheMapBounded) {
+  // Five laps of the robot's path (pioneer) at 320x240, RGB-D, with the shipped vocabulary: the
+  // second lap closes a loop with the first, after which tracking follows the existing map and
+  // keyframe culling removes what it adds, so the map stops growing (measured: 30, 43, 48, 49, 49
+  // keyframes and 2487, 2968, 2937, 3007, 3007 points at the ends of laps 1-5, the same through lap
+  // 8; without loop closing each lap maps the room again, 62 keyframes and 5000 points per 1000
+  // frames: README "Long runs"). Sequential, so the counts are the same in every run.
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  ScenarioOptions so;
+  so.width = 320;
+  so.height = 240;
+  Scenario one(ScenarioKind::Pioneer, so);
+  const int lap = one.frames();
+  so.frames = 5 * lap;
+  Scenario sc(ScenarioKind::Pioneer, so);
+  SystemOptions o;
+  o.sequential = true;
+  o.vocabulary = vocabulary;
+  System system(settingsFor(sc), o);
+  std::size_t tracked = 0, keyFramesAfterThree = 0, pointsAfterThree = 0, mostKeyFrames = 0, mostPoints = 0;
+  for (int i = 0; i < sc.frames(); ++i) {
+    RenderedImage img = sc.renderFrame(i);
+    tracked += system.track(img.colour, img.depth, sc.timeAt(i)).tracked;
+    if ((i + 1) % lap == 0) std::printf("  lap %d: %zu keyframes, %zu points\n", (i + 1) / lap, system.numKeyFrames(), system.numMapPoints());
+    if (i + 1 == 3 * lap) {
+      keyFramesAfterThree = system.numKeyFrames();
+      pointsAfterThree = system.numMapPoints();
+    }
+    if (i + 1 > 3 * lap) {
+      mostKeyFrames = std::max(mostKeyFrames, system.numKeyFrames());
+      mostPoints = std::max(mostPoints, system.numMapPoints());
+    }
+  }
+  system.finish();
+  EXPECT_EQ(tracked, static_cast<std::size_t>(sc.frames()));
+  EXPECT_GE(system.loopStats().loops.size(), 1u) << "no loop closed";
+  EXPECT_LE(mostKeyFrames, keyFramesAfterThree + keyFramesAfterThree / 10) << "the map grows lap after lap";
+  EXPECT_LE(mostPoints, pointsAfterThree + pointsAfterThree / 10) << "the map grows lap after lap";
+}
