@@ -52,6 +52,15 @@ if(INTERPSLAM_SANITIZE)
   add_link_options(-fsanitize=${INTERPSLAM_SANITIZE})
   message(STATUS "interpslam: sanitizers ${INTERPSLAM_SANITIZE}")
 endif()
+# libFuzzer (README "Fuzzing"; `make fuzz` builds into build-fuzz/ with clang and
+# INTERPSLAM_SANITIZE=address,undefined): every module instrumented for coverage.
+option(INTERPSLAM_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(INTERPSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "INTERPSLAM_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 # x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since 2009): the Hamming distance of ORB
 # descriptors is a popcount, which baseline x86-64 turns into a slow library call.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -114,6 +123,17 @@ file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(interpslam_cli ${app_srcs})
 set_target_properties(interpslam_cli PROPERTIES OUTPUT_NAME interpslam)
 target_link_libraries(interpslam_cli PRIVATE interpslam interpslam_run CLI11::CLI11)
+
+# The libFuzzer targets (see INTERPSLAM_FUZZ above): one executable per target of
+# tests/fuzz/fuzz_targets.hpp, linked with libFuzzer's main.
+if(INTERPSLAM_FUZZ)
+  foreach(t settings trajectory dataset vocabulary model)
+    add_executable(fuzz_${t} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzzer.cpp ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_targets.cpp)
+    target_compile_definitions(fuzz_${t} PRIVATE INTERPSLAM_FUZZ_TARGET="${t}")
+    target_link_libraries(fuzz_${t} PRIVATE interpslam_io interpslam_vocabulary interpslam_interpolation)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 option(INTERPSLAM_TESTS "Build tests" ON)
 if(INTERPSLAM_TESTS)

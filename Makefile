@@ -6,7 +6,7 @@ GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Uni
 CTEST_ARGS ?=
 
 .PHONY: all deps configure build demo test test-unit test-e2e test-realdata bench clean \
-        build-asan build-tsan test-asan test-tsan
+        build-asan build-tsan test-asan test-tsan build-fuzz fuzz
 
 all: build
 
@@ -91,3 +91,35 @@ test-tsan: build-tsan
 
 clean:
 	rm -rf $(BUILD)
+
+# --- fuzzing (README "Fuzzing"): libFuzzer targets built with clang, ASan and UBSan into
+# build-fuzz/, each run for FUZZ_SECONDS from its seed corpus (tests/fuzz/corpus/<target>/, plus
+# what earlier runs found, kept in build-fuzz/corpus/<target>/). A crash stops the run and leaves
+# its input in build-fuzz/crashes/<target>/: add it to tests/fuzz/regressions/<target>/ (the unit
+# test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_SECONDS=20`.
+# Inputs are cut at 4096 bytes (the model target's at 300000: its seed is a 264 KB ONNX file).
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := settings trajectory dataset vocabulary model
+FUZZ_CMAKE = -G "$(GENERATOR)" -DCMAKE_BUILD_TYPE=Release -DINTERPSLAM_BENCH=OFF -DINTERPSLAM_TESTS=OFF \
+             -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DINTERPSLAM_FUZZ=ON \
+             -DINTERPSLAM_SANITIZE=address,undefined
+
+$(FUZZ_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(FUZZ_BUILD) $(FUZZ_CMAKE)
+
+build-fuzz: deps $(FUZZ_BUILD)/CMakeCache.txt
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+
+fuzz: build-fuzz
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/crashes/$$t; \
+	  log=$(FUZZ_BUILD)/fuzz-$$t.log; maxlen=4096; [ $$t = model ] && maxlen=300000; \
+	  if ASAN_OPTIONS=halt_on_error=1:detect_leaks=0 $(FUZZ_BUILD)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) \
+	       -max_len=$$maxlen -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	       -artifact_prefix=$(FUZZ_BUILD)/crashes/$$t/ $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t >$$log 2>&1; then \
+	    echo "fuzz $$t: $(FUZZ_SECONDS) s, $$(sed -n 's/^stat::number_of_executed_units: *//p' $$log) inputs, corpus $$(ls $(FUZZ_BUILD)/corpus/$$t | wc -l) files, no crash"; \
+	  else \
+	    tail -40 $$log; echo "fuzz $$t: FAILED, input in $(FUZZ_BUILD)/crashes/$$t/ (log $$log)"; exit 1; \
+	  fi; \
+	done

@@ -6,7 +6,8 @@ include(GoogleTest)
 # tests find fixtures, ../shared/data and the command-line binary.
 get_filename_component(shared_dir ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 add_library(interpslam_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp
-            ${CMAKE_CURRENT_SOURCE_DIR}/slam_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/map_support.cpp)
+            ${CMAKE_CURRENT_SOURCE_DIR}/slam_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/map_support.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_targets.cpp)
 target_include_directories(interpslam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(interpslam_test_support PUBLIC interpslam interpslam_run GTest::gtest)
 target_compile_definitions(interpslam_test_support PUBLIC

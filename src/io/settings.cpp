@@ -47,7 +47,15 @@ class Reader {
       // ORB-SLAM2 files sometimes write integers as 640.0; accept whole reals
       if (n.isReal()) {
         double d = static_cast<double>(n);
-        if (std::isfinite(d) && d == std::floor(d)) return checkedInt(key, static_cast<long>(d), lo, hi);
+        if (std::isfinite(d) && d == std::floor(d)) {
+          // out of the option's range before the conversion: a huge value (3e51) has no long
+          if (d < lo || d > hi) {
+            std::ostringstream os;
+            os << "value " << d << " out of range [" << lo << ", " << hi << "]";
+            fail(key, os.str());
+          }
+          return checkedInt(key, static_cast<long>(d), lo, hi);
+        }
       }
       fail(key, "expected an integer, got " + describe(n));
     }

@@ -123,6 +123,10 @@ TEST(Settings, BadValuesNameFileAndKey) {
   EXPECT_NE(e.find("ORBextractor.nFeatures"), std::string::npos) << e;
   EXPECT_NE(bad("ORBextractor.scaleFactor: 0.5\n").find("out of range"), std::string::npos);
   EXPECT_NE(bad("ORBextractor.nLevels: 2.5\n").find("expected an integer"), std::string::npos);
+  // a whole real too large for any integer type (found by fuzzing: the conversion was undefined)
+  EXPECT_NE(bad("Camera.height: 3e51\n").find("Camera.height"), std::string::npos);
+  EXPECT_NE(bad("Camera.height: 3e51\n").find("out of range"), std::string::npos);
+  EXPECT_NE(bad("ORBextractor.nFeatures: -1e300\n").find("out of range"), std::string::npos);
   EXPECT_NE(bad("Camera.fps: -1.0\n").find("Camera.fps"), std::string::npos);
   EXPECT_NE(bad("DepthMapFactor: 0.0\n").find("DepthMapFactor"), std::string::npos);
   EXPECT_NE(bad("ORBextractor.minThFAST: 30\n").find("minThFAST"), std::string::npos);
