@@ -1,5 +1,7 @@
 #include "interpolation/sepconv_interpolator.hpp"
 
+#include "interpolation/onnx_check.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -94,6 +96,7 @@ SepconvModel::SepconvModel(const std::string& onnxPath) : impl_(std::make_unique
     throw Error(onnxPath.empty() ? std::string("sepconv model") : onnxPath,
                 "sepconv model file not found (export one with tools/export_onnx.py, see tools/README.md)");
   keepLargeBuffersMapped();
+  checkOnnxTensors(onnxPath);  // OpenCV's importer trusts tensor shapes (interpolation/onnx_check.hpp)
   try {
     impl_->net = cv::dnn::readNetFromONNX(onnxPath);
   } catch (const cv::Exception& e) {

@@ -1,5 +1,10 @@
 #include "io/dataset.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -233,18 +238,53 @@ std::unique_ptr<DatasetReader> openDataset(const fs::path& root, std::optional<D
   throw Error(root.string(), "unknown dataset format");
 }
 
+namespace {
+
+// OpenCV's codecs print their own complaint about a damaged file (libpng: "libpng error: Read
+// Error") on stderr before imread returns an empty image; the reader reports the file itself in
+// one line, so stderr is silenced while an image is decoded (the run loop reads images on the
+// tracking thread; the other threads print nothing).
+class SilencedStderr {
+ public:
+  SilencedStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~SilencedStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  SilencedStderr(const SilencedStderr&) = delete;
+  SilencedStderr& operator=(const SilencedStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+cv::Mat readImageQuietly(const fs::path& path) {
+  SilencedStderr quiet;
+  try {
+    return cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
+
+}  // namespace
+
 FrameData DatasetReader::load(std::size_t i) const {
   const Entry& e = entries_.at(i);
   FrameData f;
   f.index = i;
   f.timestamp = e.timestamp;
   f.imagePath = e.image;
-  cv::Mat img;
-  try {
-    img = cv::imread(e.image.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    img.release();
-  }
+  cv::Mat img = readImageQuietly(e.image);
   if (img.empty()) throw Error(e.image.string(), "cannot read image (unreadable or not an image)");
   if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 256.0);
   if (img.depth() != CV_8U) throw Error(e.image.string(), "unsupported image depth (expected 8 or 16 bit)");
@@ -258,12 +298,7 @@ FrameData DatasetReader::load(std::size_t i) const {
                                       std::to_string(opts_.expectedHeight));
   f.image = img;
   if (!e.depth.empty() && opts_.useDepth) {
-    cv::Mat d;
-    try {
-      d = cv::imread(e.depth.string(), cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception&) {
-      d.release();
-    }
+    cv::Mat d = readImageQuietly(e.depth);
     if (d.empty()) throw Error(e.depth.string(), "cannot read depth image");
     if (d.type() != CV_16UC1) throw Error(e.depth.string(), "depth image must be 16-bit single channel");
     if (d.size() != img.size())

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <functional>
 #include <chrono>
 #include <csignal>
 #include <thread>
@@ -439,6 +440,93 @@ TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
   EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
   EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
+}
+
+namespace {
+
+// The path (relative to the sequence) of the n-th (1-based) file listed in a TUM index file.
+std::string listedFile(const fs::path& index, int n) {
+  std::istringstream is(readText(index));
+  std::string line;
+  int k = 0;
+  while (std::getline(is, line))
+    if (!line.empty() && line[0] != '#' && ++k == n) return line.substr(line.find(' ') + 1);
+  return {};
+}
+
+}  // namespace
+
+TEST_F(RunCli, UnusableImagesMidwayAreOneLineErrors) {
+  // the 20th frame's colour or depth image made unusable: one line naming the file, exit 2, no
+  // output files (a truncated PNG, depth of the wrong type, depth of the wrong size)
+  struct Case {
+    const char* what;
+    std::function<void(const fs::path& seq)> spoil;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {"truncated colour PNG",
+       [](const fs::path& d) {
+         const fs::path f = d / listedFile(d / "rgb.txt", 20);
+         const std::string bytes = readText(f);
+         writeText(f, bytes.substr(0, bytes.size() / 2));
+       },
+       "cannot read image"},
+      {"8-bit depth",
+       [](const fs::path& d) {
+         cv::imwrite((d / listedFile(d / "depth.txt", 20)).string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(20)));
+       },
+       "16-bit single channel"},
+      {"depth of another size",
+       [](const fs::path& d) {
+         cv::imwrite((d / listedFile(d / "depth.txt", 20)).string(), cv::Mat(120, 160, CV_16UC1, cv::Scalar(5000)));
+       },
+       "depth is 160x120 but the image is 320x240"},
+  };
+  for (const Case& c : cases) {
+    TempDir t;
+    fs::copy(seq(), t / "seq", fs::copy_options::recursive);
+    fs::remove(t / "seq" / "associations.txt");  // pair by rgb.txt / depth.txt
+    c.spoil(t / "seq");
+    auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                    "' --out '" + (t / "out").string() + "' --quiet --sequential --vocab none");
+    EXPECT_EQ(r.exitCode, 2) << c.what << "\n" << r.output;
+    EXPECT_EQ(lines(r.output), 1) << c.what << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt")) << c.what;
+    EXPECT_FALSE(fs::exists(t / "out" / "stats.json")) << c.what;
+  }
+}
+
+TEST(RunFeatureless, FeaturelessFramesAreLostThenFoundAgain) {
+  // The robot's path, 170 frames at 320x240; frames 140-144 (driving on after its first turn)
+  // all white, then all black (no features at all): tracked as lost, not an error, and once the
+  // images come back the camera is relocalized in the map it had (more than 5 keyframes by then,
+  // so no reset)
+  TempDir base;
+  auto s = runCli("synth pioneer --out '" + (base / "seq").string() + "' --frames 170 --size 320x240 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  for (const int value : {255, 0}) {
+    TempDir t;
+    fs::copy(base / "seq", t / "seq", fs::copy_options::recursive);
+    for (int n = 141; n <= 145; ++n)
+      cv::imwrite((t / "seq" / listedFile(t / "seq" / "rgb.txt", n)).string(),
+                  cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(value)));
+    auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                    "' --out '" + (t / "out").string() + "' --quiet --sequential");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(readText(t / "out" / "stats.json"));
+    const auto& pf = j["per_frame"];
+    ASSERT_EQ(pf.size(), 170u);
+    for (int i = 140; i < 145; ++i) {
+      EXPECT_FALSE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
+      EXPECT_EQ(pf[i]["keypoints"], 0) << "frame " << i;
+    }
+    for (int i = 146; i < 170; ++i) EXPECT_TRUE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
+    EXPECT_EQ(j["resets"], 0) << value;
+    EXPECT_GE(j["relocalized"].get<int>(), 1) << value;
+    std::printf("  value %d: %d of 170 tracked, %d relocalized\n", value, j["tracked"].get<int>(), j["relocalized"].get<int>());
+  }
 }
 
 namespace {

@@ -13,6 +13,8 @@
 
 #include "interpolation/interpolator.hpp"
 #include "interpolation/separable_conv.hpp"
+#include "interpolation/onnx_check.hpp"
+#include "test_support.hpp"
 #include "interpolation/sepconv_interpolator.hpp"
 #include "synth/scenario.hpp"
 #include "util/error.hpp"
@@ -196,6 +198,31 @@ TEST(SepconvModel, MissingOrBrokenModelThrowsError) {
   o.modelPath = bad.string();
   EXPECT_THROW(makeSepconvInterpolator(o), Error);
   std::filesystem::remove(bad);
+}
+
+TEST(SepconvModel, ATensorShorterThanItsShapeIsAnErrorBeforeOpenCVReadsIt) {
+  // OpenCV's importer copies past the end of such a tensor (found by fuzzing: the input is kept in
+  // tests/fuzz/regressions/model/); the check before it names the file and the tensor
+  const std::filesystem::path dir = std::filesystem::path(INTERPSLAM_SOURCE_DIR) / "tests";
+  const std::string shortRaw = (dir / "fuzz" / "regressions" / "model" / "short-raw-data.onnx").string();
+  std::string e = interpslam::test::errorOf([&] { SepconvModel m(shortRaw); });
+  EXPECT_NE(e.find("short-raw-data.onnx"), std::string::npos) << e;
+  EXPECT_NE(e.find("9072 element(s) holds 2304 bytes of raw data (36288 expected)"), std::string::npos) << e;
+  // the same file cut short: malformed protobuf
+  const std::filesystem::path cut = std::filesystem::temp_directory_path() / "interpslam_sepconv_cut.onnx";
+  {
+    std::ifstream in(kFixtures / "tiny-k17.onnx", std::ios::binary);
+    std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  }
+  e = interpslam::test::errorOf([&] { SepconvModel m(cut.string()); });
+  EXPECT_NE(e.find("not a valid ONNX model"), std::string::npos) << e;
+  std::filesystem::remove(cut);
+  EXPECT_NO_THROW(checkOnnxTensors((kFixtures / "tiny-k17.onnx").string()));
+  const std::string shipped = findDefaultSepconvModel();
+  if (!shipped.empty()) {
+    EXPECT_NO_THROW(checkOnnxTensors(shipped));
+  }
 }
 
 // --- the shipped model on a rendered triplet ----------------------------------------------------------
