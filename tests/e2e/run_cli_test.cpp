@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <functional>
 #include <chrono>
 #include <csignal>
@@ -118,8 +119,11 @@ TEST_F(RunCli, StatsSayWhereTheMatchesComeFrom) {
 
 TEST(RunRepeatability, SequentialRunsAreBitIdenticalAcrossProcesses) {
   // `run --sequential` is repeatable bit for bit in another process: RGB-D with the adaptive policy
-  // (flow interpolation, TBB inside) through a burst, and monocular
+  // (flow interpolation, TBB inside) through a burst, and monocular; the second process runs on
+  // one CPU (taskset, where there is one), so TBB and OpenCV run with another number of threads
   TempDir dir("runrepeat");
+  const bool pinned = std::system("taskset -c 0 true > /dev/null 2>&1") == 0;
+  if (!pinned) std::printf("  taskset not available: both processes on all CPUs\n");
   struct Case {
     std::string synth, run;
   };
@@ -133,9 +137,15 @@ TEST(RunRepeatability, SequentialRunsAreBitIdenticalAcrossProcesses) {
     std::string outputs[2][2];
     for (int r = 0; r < 2; ++r) {
       const fs::path out = dir / ("out" + std::to_string(k) + "_" + std::to_string(r));
-      auto run = runCli("run --dataset '" + seq.string() + "' --settings '" + (seq / "settings.yaml").string() +
-                        "' --out '" + out.string() + "' --sequential --quiet " + cases[k].run);
-      ASSERT_EQ(run.exitCode, 0) << run.output;
+      const std::string args = "run --dataset '" + seq.string() + "' --settings '" + (seq / "settings.yaml").string() +
+                               "' --out '" + out.string() + "' --sequential --quiet " + cases[k].run;
+      if (r == 1 && pinned) {
+        const std::string cmd = "taskset -c 0 '" + std::string(INTERPSLAM_CLI) + "' " + args + " > /dev/null 2>&1";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      } else {
+        auto run = runCli(args);
+        ASSERT_EQ(run.exitCode, 0) << run.output;
+      }
       outputs[r][0] = readText(out / "trajectory.txt");
       outputs[r][1] = readText(out / "keyframes.txt");
     }
