@@ -432,26 +432,6 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
   }
 }
 
-TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
-  TempDir t;
-  fs::copy(seq(), t / "seq", fs::copy_options::recursive);
-  // corrupt the 20th image listed in rgb.txt
-  std::string rgb = readText(t / "seq" / "rgb.txt");
-  std::istringstream is(rgb);
-  std::string line, victim;
-  int n = 0;
-  while (std::getline(is, line))
-    if (!line.empty() && line[0] != '#' && ++n == 20) victim = line.substr(line.find(' ') + 1);
-  ASSERT_FALSE(victim.empty());
-  writeText(t / "seq" / victim, "garbage");
-  auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
-                  "' --out '" + (t / "out").string() + "' --quiet --sequential");
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
-  EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
-}
-
 namespace {
 
 // The path (relative to the sequence) of the n-th (1-based) file listed in a TUM index file.
@@ -465,6 +445,21 @@ std::string listedFile(const fs::path& index, int n) {
 }
 
 }  // namespace
+
+TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
+  TempDir t;
+  fs::copy(seq(), t / "seq", fs::copy_options::recursive);
+  // corrupt the 20th image listed in rgb.txt
+  const std::string victim = listedFile(t / "seq" / "rgb.txt", 20);
+  ASSERT_FALSE(victim.empty());
+  writeText(t / "seq" / victim, "garbage");
+  auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                  "' --out '" + (t / "out").string() + "' --quiet --sequential");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
+  EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
+}
 
 TEST_F(RunCli, UnusableImagesMidwayAreOneLineErrors) {
   // the 20th frame's colour or depth image made unusable: one line naming the file, exit 2, no
@@ -565,6 +560,21 @@ int waitStatus(pid_t pid) {
   return status;
 }
 
+// Renders a 5-s sequence into t/seq, starts `run --realtime` on it (output into t/out, its log
+// into t/log.txt), sends sig 2 s later and returns the wait status.
+int runAndSignalAfterTwoSeconds(const TempDir& t, int sig) {
+  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 150 --size 320x240 --quiet");
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", (t / "seq" / "settings.yaml").string(),
+                              "--out", (t / "out").string(), "--realtime", "--vocab", "none", "--quiet"},
+                             t / "log.txt");
+  EXPECT_GT(pid, 0);
+  if (pid <= 0) return -1;
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ::kill(pid, sig);
+  return waitStatus(pid);
+}
+
 }  // namespace
 
 class RunInterrupt : public ::testing::TestWithParam<int> {};
@@ -574,15 +584,7 @@ TEST_P(RunInterrupt, WritesTheFramesSoFarAndSaysSo) {
   // run says it was interrupted (stats.json, one stderr line) and exits 128 + the signal
   const int sig = GetParam();
   TempDir t;
-  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 150 --size 320x240 --quiet");
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", (t / "seq" / "settings.yaml").string(),
-                              "--out", (t / "out").string(), "--realtime", "--vocab", "none", "--quiet"},
-                             t / "log.txt");
-  ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  ::kill(pid, sig);
-  const int status = waitStatus(pid);
+  const int status = runAndSignalAfterTwoSeconds(t, sig);
   const std::string log = readText(t / "log.txt");
   ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping: " << log;
   EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << log;
@@ -608,15 +610,7 @@ INSTANTIATE_TEST_SUITE_P(Signals, RunInterrupt, ::testing::Values(SIGINT, SIGTER
 TEST(RunKilled, SigkillLeavesNoHalfWrittenFile) {
   // outputs are written atomically at the end: a run killed midway leaves none of them
   TempDir t;
-  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 150 --size 320x240 --quiet");
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", (t / "seq" / "settings.yaml").string(),
-                              "--out", (t / "out").string(), "--realtime", "--vocab", "none", "--quiet"},
-                             t / "log.txt");
-  ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  ::kill(pid, SIGKILL);
-  const int status = waitStatus(pid);
+  const int status = runAndSignalAfterTwoSeconds(t, SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), SIGKILL);
   for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
