@@ -32,12 +32,16 @@ class Reader {
     if (!n.isReal() && !n.isInt()) fail(key, "expected a number, got " + describe(n));
     double v = static_cast<double>(n);
     if (!std::isfinite(v)) fail(key, "not a finite number");
+    checkRange(key, v, lo, hi);
+    return v;
+  }
+
+  void checkRange(const std::string& key, double v, double lo, double hi) const {
     if (v < lo || v > hi) {
       std::ostringstream os;
       os << "value " << v << " out of range [" << lo << ", " << hi << "]";
       fail(key, os.str());
     }
-    return v;
   }
 
   std::optional<int> integer(const std::string& key, int lo, int hi) const {
@@ -48,13 +52,9 @@ class Reader {
       if (n.isReal()) {
         double d = static_cast<double>(n);
         if (std::isfinite(d) && d == std::floor(d)) {
-          // out of the option's range before the conversion: a huge value (3e51) has no long
-          if (d < lo || d > hi) {
-            std::ostringstream os;
-            os << "value " << d << " out of range [" << lo << ", " << hi << "]";
-            fail(key, os.str());
-          }
-          return checkedInt(key, static_cast<long>(d), lo, hi);
+          // the range first: a huge value (3e51) has no long to convert to
+          checkRange(key, d, lo, hi);
+          return static_cast<int>(d);
         }
       }
       fail(key, "expected an integer, got " + describe(n));
