@@ -96,10 +96,16 @@ clean:
 # build-fuzz/, each run for FUZZ_SECONDS from its seed corpus (tests/fuzz/corpus/<target>/, plus
 # what earlier runs found, kept in build-fuzz/corpus/<target>/). A crash stops the run and leaves
 # its input in build-fuzz/crashes/<target>/: add it to tests/fuzz/regressions/<target>/ (the unit
-# test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_SECONDS=20`.
+# test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_RUNS=60000`.
 # Inputs are cut at 4096 bytes (the model target's at 300000: its seed is a 264 KB ONNX file).
+# FUZZ_RUNS=N instead runs a fixed number of inputs from a fixed seed (FUZZ_SEED), the same inputs
+# on every machine (the model target a 20th of them: each of its inputs is an ONNX load). `.ci/run`
+# does that, so CI checks the found bugs stay fixed and one CI run does not fail where the next
+# passes; exploring for new bugs is `make fuzz` with a time budget and a fresh seed.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
+FUZZ_SEED ?= 1
 FUZZ_TARGETS := settings trajectory dataset vocabulary model
 FUZZ_CMAKE = -G "$(GENERATOR)" -DCMAKE_BUILD_TYPE=Release -DINTERPSLAM_BENCH=OFF -DINTERPSLAM_TESTS=OFF \
              -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DINTERPSLAM_FUZZ=ON \
@@ -115,10 +121,13 @@ fuzz: build-fuzz
 	@set -e; for t in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/crashes/$$t; \
 	  log=$(FUZZ_BUILD)/fuzz-$$t.log; maxlen=4096; [ $$t = model ] && maxlen=300000; \
-	  if ASAN_OPTIONS=halt_on_error=1:detect_leaks=0 $(FUZZ_BUILD)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) \
+	  limit="-max_total_time=$(FUZZ_SECONDS)"; what="$(FUZZ_SECONDS) s"; \
+	  if [ -n "$(FUZZ_RUNS)" ]; then runs=$(FUZZ_RUNS); [ $$t = model ] && runs=$$(( runs / 20 )); \
+	    limit="-runs=$$runs -seed=$(FUZZ_SEED)"; what="seed $(FUZZ_SEED)"; fi; \
+	  if ASAN_OPTIONS=halt_on_error=1:detect_leaks=0 $(FUZZ_BUILD)/fuzz_$$t $$limit \
 	       -max_len=$$maxlen -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
 	       -artifact_prefix=$(FUZZ_BUILD)/crashes/$$t/ $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t >$$log 2>&1; then \
-	    echo "fuzz $$t: $(FUZZ_SECONDS) s, $$(sed -n 's/^stat::number_of_executed_units: *//p' $$log) inputs, corpus $$(ls $(FUZZ_BUILD)/corpus/$$t | wc -l) files, no crash"; \
+	    echo "fuzz $$t: $$what, $$(sed -n 's/^stat::number_of_executed_units: *//p' $$log) inputs, corpus $$(ls $(FUZZ_BUILD)/corpus/$$t | wc -l) files, no crash"; \
 	  else \
 	    tail -40 $$log; echo "fuzz $$t: FAILED, input in $(FUZZ_BUILD)/crashes/$$t/ (log $$log)"; exit 1; \
 	  fi; \

@@ -128,6 +128,8 @@ Settings loadSettings(const fs::path& path) {
     std::string msg = e.err.empty() ? e.what() : e.err;
     throw Error(file, "malformed YAML: " + msg);
   }
+  // FileStorage::operator[] asserts on a document whose top level is a list or a scalar
+  if (!storage.root().isMap()) throw Error(file, "malformed YAML: the top level is not a mapping of keys");
   Reader r(storage, file);
   Settings s;
   s.file = path;

@@ -137,6 +137,9 @@ TEST(Settings, BadValuesNameFileAndKey) {
   EXPECT_NE(errorOf([&] { loadSettings(t / "m.yaml"); }).find("Camera.fy: missing"), std::string::npos);
   writeText(t / "y.yaml", "%YAML:1.0\nCamera.fx: [1, 2\n");
   EXPECT_NE(errorOf([&] { loadSettings(t / "y.yaml"); }).find("y.yaml"), std::string::npos);
+  // a top level that is a list, not keys (found by fuzzing: OpenCV asserted instead)
+  writeText(t / "l.yaml", "%YAML:1.0\n- Camera.fx: 500.0\n");
+  EXPECT_NE(errorOf([&] { loadSettings(t / "l.yaml"); }).find("top level is not a mapping"), std::string::npos);
   writeText(t / "n.yaml", "Camera.fx: 1\n");
   EXPECT_NE(errorOf([&] { loadSettings(t / "n.yaml"); }).find("%YAML"), std::string::npos);
   EXPECT_NE(errorOf([&] { loadSettings(t / "missing.yaml"); }).find("not found"), std::string::npos);
