@@ -95,6 +95,29 @@ class Map {
   // Forgets the active map (tracking reset); objects stay allocated until the Map dies.
   void clear();
 
+  // Whether kf is in the active map (not culled, reset or archived).
+  bool isActive(const KeyFrame* kf) const { return keyFrames_.count(const_cast<KeyFrame*>(kf)) > 0; }
+  // Sets the active map aside instead of forgetting it (a tracking reset that gives up on a mature
+  // map): its keyframes and points stay good, in their own world, but leave the active sets, and
+  // their bag-of-words vectors move to the archive's place index, where loop closing looks for them
+  // to merge the map back in (mergeArchived). The next keyframe starts a new active map.
+  void archive();
+  // The archive's place index (ids are KeyFrame::id), and which archived map holds a keyframe (-1:
+  // none). A map merged back in is empty in the archive.
+  const KeyframeDatabase& archiveIndex() const { return archiveIndex_; }
+  int archivedMapOf(const KeyFrame* kf) const;
+  std::size_t archivedMaps() const { return archived_.size(); }
+  std::size_t archivedKeyFrames() const { return archiveIndex_.size(); }
+  // Moves archived map `which` into the active map: W (its world -> the active world; a Sim3 for
+  // monocular) applied to its keyframes' poses and its points; its keyframes join the place index.
+  // Its spanning tree is re-rooted at `root` (one of its keyframes), which becomes a child of
+  // `attachTo` (an active keyframe); its first keyframe is no longer an origin (the active map's
+  // stays the one fixed).
+  void mergeArchived(int which, const Similarity& W, KeyFrame* root, KeyFrame* attachTo);
+  // Counts clear(), archive() and mergeArchived(): work on a copy of the map's keyframes (the
+  // global bundle adjustment) that began in another epoch is stale.
+  std::uint64_t epoch() const { return epoch_; }
+
  private:
   mutable std::shared_mutex mutex_;
   std::vector<std::unique_ptr<KeyFrame>> keyFrameStore_;
@@ -106,6 +129,13 @@ class Map {
   std::shared_ptr<const Vocabulary> vocabulary_;
   KeyframeDatabase placeIndex_;
   std::vector<Similarity> corrections_;
+  struct Archived {
+    std::set<KeyFrame*, ById> keyFrames;
+    std::set<MapPoint*, ById> mapPoints;
+  };
+  std::vector<Archived> archived_;
+  KeyframeDatabase archiveIndex_;
+  std::uint64_t epoch_ = 0;
 };
 
 }  // namespace interpslam

@@ -280,19 +280,24 @@ RunSummary runSequence(const RunOptions& o) {
                      {"matches", l.matches},
                      {"correction_m", l.correctionMetres},
                      {"correction_deg", l.correctionDeg},
-                     {"scale", l.scale}});
+                     {"scale", l.scale},
+                     {"merge", l.merge},
+                     {"merged_keyframes", l.mergedKeyFrames}});
+  const auto mapsMerged = std::count_if(ls.loops.begin(), ls.loops.end(), [](const LoopRecord& l) { return l.merge; });
   const nlohmann::json loopJson = {{"enabled", so.loop.enabled && vocabulary != nullptr},
                                    {"keyframes_checked", ls.keyFramesChecked},
                                    {"candidates", ls.candidates},
                                    {"rejected_by_geometry", ls.sim3Rejected},
-                                   {"loops_closed", ls.loops.size()},
+                                   {"loops_closed", ls.loops.size() - static_cast<std::size_t>(mapsMerged)},
+                                   {"maps_merged", mapsMerged},
                                    {"loops", loops},
                                    {"global_bundle_adjustments", ls.globalBundleAdjustments},
                                    {"global_bundle_aborted", ls.globalBundleAborted},
                                    {"detect_ms", ls.detectMs},
                                    {"correct_ms", ls.correctMs},
                                    {"global_bundle_ms", ls.globalBundleMs}};
-  s.loopsClosed = ls.loops.size();
+  s.mapsMerged = static_cast<std::size_t>(mapsMerged);
+  s.loopsClosed = ls.loops.size() - s.mapsMerged;
   s.globalBundleAdjustments = ls.globalBundleAdjustments;
   nlohmann::json kfDepths = nlohmann::json::array();
   for (const auto& k : system.keyFrameMedianDepths())
@@ -313,6 +318,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"place_relocalized", s.placeRelocalized},
       {"vocabulary", vocabularyPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(vocabularyPath)},
       {"resets", s.resets},
+      {"maps_archived", system.tracking().mapsArchived()},
       {"initializations", s.initializations},
       {"first_tracked_frame", s.firstTrackedFrame ? nlohmann::json(*s.firstTrackedFrame) : nlohmann::json(nullptr)},
       {"keyframes", s.keyFrames},
@@ -374,9 +380,9 @@ std::string formatRunSummary(const RunSummary& s) {
   std::snprintf(buf, sizeof buf, "map: %zu keyframes, %zu points;  matches/frame %.0f, inliers/frame %.0f\n",
                 s.keyFrames, s.mapPoints, s.meanMatches, s.meanInliers);
   os << buf;
-  if (s.loopsClosed > 0) {
-    std::snprintf(buf, sizeof buf, "loops closed %zu, global bundle adjustments %zu\n", s.loopsClosed,
-                  s.globalBundleAdjustments);
+  if (s.loopsClosed > 0 || s.mapsMerged > 0) {
+    std::snprintf(buf, sizeof buf, "loops closed %zu, maps merged %zu, global bundle adjustments %zu\n",
+                  s.loopsClosed, s.mapsMerged, s.globalBundleAdjustments);
     os << buf;
   }
   std::snprintf(buf, sizeof buf,

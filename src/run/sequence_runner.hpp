@@ -86,7 +86,7 @@ struct RunSummary {
   std::size_t frames = 0, tracked = 0, lost = 0, relocalized = 0, resets = 0, initializations = 0;
   std::size_t keyFrames = 0, mapPoints = 0;
   std::size_t placeRelocalized = 0;  // relocalizations (and rescues) through the place index
-  std::size_t loopsClosed = 0, globalBundleAdjustments = 0;
+  std::size_t loopsClosed = 0, mapsMerged = 0, globalBundleAdjustments = 0;
   std::optional<std::size_t> firstTrackedFrame;
   TimingStats trackingMs, extractMs;
   double meanMatches = 0, meanInliers = 0;

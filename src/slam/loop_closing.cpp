@@ -89,6 +89,15 @@ Sim3Correspondence correspondence(const KeyFrame& k1, int i1, const KeyFrame& k2
   return c;
 }
 
+// The lowest score between kf and its covisible keyframes: a loop (or a merge) must look at least
+// as similar (1 where kf has none yet).
+double lowestCovisibleScore(const KeyFrame& kf) {
+  double minScore = 1.0;
+  for (KeyFrame* n : kf.ordered)
+    if (!n->bad) minScore = std::min(minScore, Vocabulary::score(kf.bow, n->bow));
+  return minScore;
+}
+
 void check(bool ok, const char* field, const char* range, double value) {
   requireOptionRange(ok, std::string("LoopClosingOptions::") + field, range, value);
 }
@@ -206,15 +215,20 @@ void LoopClosing::worker() {
 void LoopClosing::process(KeyFrame* kf) {
   const auto t0 = std::chrono::steady_clock::now();
   Loop loop;
-  bool found = false;
+  bool found = false, merge = false;
   std::size_t consistentCount = 0;
   {
     std::shared_lock lock(map_.mutex());
-    if (kf->bad) return;
+    // a keyframe of a map that was reset or archived after it was queued
+    if (kf->bad || !map_.isActive(kf)) return;
     std::vector<KeyFrame*> consistent;
     if (detect(kf, consistent, lock)) {
       consistentCount = consistent.size();
       found = computeSim3(kf, consistent, loop, lock);
+    }
+    if (!found && detectMerge(kf, consistent, lock)) {
+      consistentCount += consistent.size();
+      found = merge = computeSim3(kf, consistent, loop, lock);
     }
   }
   {
@@ -224,7 +238,7 @@ void LoopClosing::process(KeyFrame* kf) {
     if (consistentCount > 0 && !found) stats_.sim3Rejected++;
     stats_.detectMs += msSince(t0);
   }
-  if (found) correct(kf, loop);
+  if (found) correct(kf, loop, merge);
 }
 
 bool LoopClosing::detect(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const MapReadLock&) {
@@ -236,30 +250,43 @@ bool LoopClosing::detect(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const
       kf->id < lastLoopKeyFrameId_ + static_cast<std::uint64_t>(options_.keyFramesAfterLoop))
     return false;
   // the lowest score among the covisible keyframes: a loop must look at least as similar
-  double minScore = 1.0;
-  for (KeyFrame* n : kf->ordered)
-    if (!n->bad) minScore = std::min(minScore, Vocabulary::score(kf->bow, n->bow));
-  const std::vector<KeyFrame*> candidates = loopCandidatesOf(map_, *kf, minScore);
+  const std::vector<KeyFrame*> candidates = loopCandidatesOf(map_, *kf, lowestCovisibleScore(*kf));
+  return consistentCandidates(candidates, groups_, consistent);
+}
+
+bool LoopClosing::detectMerge(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const MapReadLock&) {
+  consistent.clear();
+  if (!options_.mergeArchivedMaps || !map_.vocabulary() || kf->bow.empty() || map_.archivedKeyFrames() == 0)
+    return false;
+  // a young map merges as soon as its keyframes agree (the consistency rule): no minKeyFrames wait
+  const std::vector<KeyFrame*> candidates = mergeCandidatesOf(map_, *kf, lowestCovisibleScore(*kf));
+  return consistentCandidates(candidates, mergeGroups_, consistent);
+}
+
+bool LoopClosing::consistentCandidates(const std::vector<KeyFrame*>& candidates,
+                                       std::vector<ConsistentGroup>& groups,
+                                       std::vector<KeyFrame*>& consistent) const {
+  consistent.clear();
   if (candidates.empty()) {
-    groups_.clear();
+    groups.clear();
     return false;
   }
   // a candidate counts once its covisibility group has shared a keyframe with a group of the
   // keyframe before, `consistency` times in a row
   std::vector<ConsistentGroup> next;
-  std::vector<char> prevTaken(groups_.size(), 0);
+  std::vector<char> prevTaken(groups.size(), 0);
   for (KeyFrame* cand : candidates) {
     std::set<KeyFrame*, ById> group{cand};
     for (const auto& [n, w] : cand->connections)
       if (!n->bad) group.insert(n);
     bool enough = false, consistentForSome = false;
-    for (std::size_t g = 0; g < groups_.size(); ++g) {
-      const auto& prev = groups_[g].group;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const auto& prev = groups[g].group;
       const bool shares =
           std::any_of(group.begin(), group.end(), [&](KeyFrame* k) { return prev.count(k) > 0; });
       if (!shares) continue;
       consistentForSome = true;
-      const int c = groups_[g].consistency + 1;
+      const int c = groups[g].consistency + 1;
       if (!prevTaken[g]) {
         next.push_back({group, c});
         prevTaken[g] = 1;
@@ -271,7 +298,7 @@ bool LoopClosing::detect(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const
     }
     if (!consistentForSome) next.push_back({group, 0});
   }
-  groups_ = std::move(next);
+  groups = std::move(next);
   return !consistent.empty();
 }
 
@@ -381,7 +408,7 @@ bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candid
   return false;
 }
 
-void LoopClosing::correct(KeyFrame* kf, Loop& loop) {
+void LoopClosing::correct(KeyFrame* kf, Loop& loop, bool merge) {
   const auto t0 = std::chrono::steady_clock::now();
   // an older global bundle adjustment is obsolete (stopped before the gate closes: it needs it)
   gbaAbort_ = true;
@@ -393,7 +420,23 @@ void LoopClosing::correct(KeyFrame* kf, Loop& loop) {
     ClosedGate closed(gate_);  // tracking between two frames
     mapper_.runUntilIdle();    // and local mapping done with what it had (nothing new can come)
     MapWriteLock lock(map_.mutex());
-    if (kf->bad || loop.loopKF->bad) return;
+    if (kf->bad || loop.loopKF->bad || !map_.isActive(kf)) return;
+    if (merge) {
+      // the archived map moves into the active world through the loop: loop.Scw is kf's pose in
+      // the archived world, so W takes archived coordinates to where kf's own map has them; after
+      // it the loop's pose of kf is kf's pose, and the junction is corrected as a loop
+      const int which = map_.archivedMapOf(loop.loopKF);
+      if (which < 0) return;
+      const Similarity W = Similarity(kf->T_cw).inverse() * loop.Scw;
+      const std::size_t before = map_.numKeyFrames();
+      map_.mergeArchived(which, W, loop.loopKF, kf);
+      loop.Scw = loop.Scw * W.inverse();
+      record.merge = true;
+      record.mergedKeyFrames = map_.numKeyFrames() - before;
+      mergeGroups_.clear();
+    } else if (!map_.isActive(loop.loopKF)) {
+      return;
+    }
 
     kf->updateConnections();
     std::vector<KeyFrame*> connected{kf};
@@ -558,9 +601,11 @@ void LoopClosing::globalBundleAdjustment(std::uint64_t loopIndex) {
   const PinholeCamera* cam = nullptr;
   double bf = 0;
   KeyFrame* origin = nullptr;
+  std::uint64_t epoch = 0;
   {
     std::shared_lock lock(map_.mutex());
     origin = map_.origin();
+    epoch = map_.epoch();
     for (KeyFrame* k : map_.keyFrames()) {
       if (k->bad) continue;
       kfIndex[k] = static_cast<int>(kfs.size());
@@ -612,7 +657,7 @@ void LoopClosing::globalBundleAdjustment(std::uint64_t loopIndex) {
   if (gbaAbort_ || loopsClosed_ != loopIndex) return aborted();
   mapper_.runUntilIdle();
   MapWriteLock lock(map_.mutex());
-  if (origin->bad) return aborted();  // the map was reset meanwhile
+  if (origin->bad || map_.epoch() != epoch) return aborted();  // the map was reset, archived or merged meanwhile
   // keyframes made while it ran follow their parents in the spanning tree (ORB-SLAM2)
   std::map<KeyFrame*, SE3, ById> newPose, oldPose;
   for (std::size_t k = 0; k < kfs.size(); ++k)

@@ -12,7 +12,12 @@
 // covisibility edges) spreads the correction over the map, and a global bundle adjustment (on its
 // own thread when threaded) refines everything; keyframes and points made while it ran follow
 // their parents / reference keyframes. Corrections happen with the FrameGate closed and local
-// mapping idle (see map.hpp for the locking). With `threaded` false (run --sequential) everything
+// mapping idle (see map.hpp for the locking).
+// Map merging (ORB-SLAM3's, for the maps a tracking reset set aside, Map::archive): a keyframe
+// that finds no loop is looked up in the archive's place index by the same rules and checks; a
+// consistent candidate whose Sim3 holds moves its whole archived map into the active one through
+// that Sim3, and the junction is then corrected as a loop (fusion, essential graph, global BA).
+// With `threaded` false (run --sequential) everything
 // runs inline in runUntilIdle(), so that a run is bit-for-bit repeatable.
 #include <atomic>
 #include <condition_variable>
@@ -47,6 +52,7 @@ struct LoopClosingOptions {
   float fuseRadius = 4.0f;        // loop fusion (level-0 pixels)
   int essentialGraphMinWeight = 100;  // covisibility edges of the essential graph
   int essentialGraphIterations = 20;
+  bool mergeArchivedMaps = true;  // look for the maps a tracking reset archived, merge them back
   bool globalBundleAdjustment = true;
   int globalBundleIterations = 10;
   // The global BA leaves out observations whose chi-square (pixels^2 / sigma^2 of the level) after
@@ -65,6 +71,8 @@ struct LoopRecord {
   double correctionMetres = 0;              // how far the keyframe moved (map units)
   double correctionDeg = 0;                 // and turned
   double scale = 1;                         // the Sim3's scale (1 for RGB-D)
+  bool merge = false;                       // the loop keyframe was in an archived map, merged in
+  std::size_t mergedKeyFrames = 0;          // then: how many keyframes that map brought
 };
 
 struct LoopClosingStats {
@@ -103,8 +111,13 @@ class LoopClosing {
   void worker();
   void process(KeyFrame* kf);
   bool detect(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const MapReadLock& lock);
+  bool detectMerge(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const MapReadLock& lock);
+  // ORB-SLAM2's consistency rule over the groups of the keyframes before (updated).
+  bool consistentCandidates(const std::vector<KeyFrame*>& candidates, std::vector<ConsistentGroup>& groups,
+                            std::vector<KeyFrame*>& consistent) const;
   bool computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candidates, Loop& loop, const MapReadLock& lock);
-  void correct(KeyFrame* kf, Loop& loop);
+  // merge: loop.loopKF is in an archived map, which moves into the active map first.
+  void correct(KeyFrame* kf, Loop& loop, bool merge);
   void startGlobalBundleAdjustment(std::uint64_t loopIndex);
   void globalBundleAdjustment(std::uint64_t loopIndex);
 
@@ -122,7 +135,7 @@ class LoopClosing {
   std::thread thread_;
 
   // detection state (loop-closing thread only)
-  std::vector<ConsistentGroup> groups_;
+  std::vector<ConsistentGroup> groups_, mergeGroups_;
   std::uint64_t lastLoopKeyFrameId_ = 0;
   bool anyLoop_ = false;
 

@@ -9,16 +9,17 @@ namespace interpslam {
 namespace {
 
 // DetectRelocalizationCandidates and DetectLoopCandidates share this: the keyframes sharing words
-// (but those in `exclude`), scored when they share enough, accumulated over covisible neighbours;
+// (but those in `exclude`) in the index, scored when they share enough, accumulated over covisible neighbours;
 // only keyframes scoring >= minScore start a group.
-std::vector<KeyFrame*> candidatesOf(const Map& map, const BowVector& bow, const std::set<const KeyFrame*>& exclude,
-                                    double minScore, const PlaceQueryOptions& options) {
+std::vector<KeyFrame*> candidatesOf(const Map& map, const KeyframeDatabase& index, const BowVector& bow,
+                                    const std::set<const KeyFrame*>& exclude, double minScore,
+                                    const PlaceQueryOptions& options) {
   std::vector<KeyFrame*> out;
   if (!map.vocabulary() || bow.empty()) return out;
   // keyframes sharing words with the frame, and how many
   std::map<KeyFrame*, int, ById> shared;
   int maxCommon = 0;
-  for (const auto& [id, n] : map.placeIndex().sharedWords(bow)) {
+  for (const auto& [id, n] : index.sharedWords(bow)) {
     KeyFrame* kf = map.keyFrameById(id);
     if (!kf || kf->bad || exclude.count(kf)) continue;
     shared[kf] = n;
@@ -68,14 +69,19 @@ std::vector<KeyFrame*> candidatesOf(const Map& map, const BowVector& bow, const 
 
 std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVector& bow,
                                                   const PlaceQueryOptions& options) {
-  return candidatesOf(map, bow, {}, 0.0, options);
+  return candidatesOf(map, map.placeIndex(), bow, {}, 0.0, options);
 }
 
 std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
                                         const PlaceQueryOptions& options) {
   std::set<const KeyFrame*> exclude{&kf};
   for (const auto& [n, w] : kf.connections) exclude.insert(n);
-  return candidatesOf(map, kf.bow, exclude, minScore, options);
+  return candidatesOf(map, map.placeIndex(), kf.bow, exclude, minScore, options);
+}
+
+std::vector<KeyFrame*> mergeCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
+                                         const PlaceQueryOptions& options) {
+  return candidatesOf(map, map.archiveIndex(), kf.bow, {}, minScore, options);
 }
 
 }  // namespace interpslam

@@ -15,7 +15,7 @@ struct PlaceQueryOptions {
   double minAccumulatedRatio = 0.75; // groups kept with >= this x the best accumulated score
 };
 
-// Keyframes (good, in the map) that may see the place a frame with this bag-of-words vector sees,
+// Keyframes (good, in the active map) that may see the place a frame with this bag-of-words vector sees,
 // best accumulated score first (ties by id): for every keyframe sharing enough words, the L1 score,
 // accumulated over its covisible neighbours that share words too; each group kept is represented by
 // its best-scoring keyframe. Empty without a vocabulary or when nothing shares a word.
@@ -27,5 +27,10 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
 // scoring at least minScore (the lowest score of kf's connected keyframes) start a group.
 std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
                                         const PlaceQueryOptions& options = {});
+
+// Keyframes of archived maps (Map::archive, Map::archiveIndex) that may see what kf sees, by the
+// same rules as loopCandidatesOf (nothing to exclude: no archived keyframe is connected to kf).
+std::vector<KeyFrame*> mergeCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
+                                         const PlaceQueryOptions& options = {});
 
 }  // namespace interpslam

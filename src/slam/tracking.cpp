@@ -257,7 +257,9 @@ void Tracking::lose(FrameResult& r) {
   const bool rgbdGiveUp =
       rig_.rgbd && state_.clock >= state_.lostSince + static_cast<std::uint64_t>(maxFrames_);
   if (allowReset_ && (youngMap || rgbdGiveUp)) {
-    reset();
+    // a mature map is kept aside for loop closing to find again and merge (Map::archive): only
+    // with a vocabulary, which finding it takes
+    reset(/*archive=*/!youngMap && map_.vocabulary() != nullptr);
     r.reset = true;
   }
 }
@@ -318,10 +320,15 @@ void Tracking::restore(const Snapshot& s) {
   checkReplacedInLastFrames(lock);
 }
 
-void Tracking::reset() {
+void Tracking::reset(bool archive) {
   mapper_.reset();
   std::unique_lock lock(map_.mutex());
-  map_.clear();
+  if (archive) {
+    map_.archive();
+    ++archived_;
+  } else {
+    map_.clear();
+  }
   ++resets_;
   state_.tracking = TrackingState::NotInitialized;
   state_.velocity.reset();

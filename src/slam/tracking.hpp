@@ -7,7 +7,8 @@
 //                     falling back to the reference keyframe: descriptor matching against its map
 //                     points, pose-only optimization), and where both fail the Relocalizer at once
 //   Lost           -> Relocalizer against recent keyframes (or a reset when the map is too young to
-//                     keep, or RGB-D after a second lost)
+//                     keep, or RGB-D after a second lost: then a mature map is archived for loop
+//                     closing to merge back when the camera sees it again)
 // then LocalMapTracker (the local map, the inlier count that decides the frame) and KeyFramePolicy
 // (the keyframe decision and making it). Tracking loss is a state: counted, reported, recovered.
 //
@@ -91,6 +92,8 @@ class Tracking {
   const KeyFrame* lastKeyFrame() const { return state_.lastKeyFrame; }
 
   std::uint64_t resets() const { return resets_; }
+  // Of those, the resets that archived the map instead of dropping it (Map::archive).
+  std::uint64_t mapsArchived() const { return archived_; }
   // Keyframes taken out again by restore() (made during an attempt that the caller threw away).
   std::uint64_t discardedKeyFrames() const { return discardedKeyFrames_; }
 
@@ -134,7 +137,8 @@ class Tracking {
   void recordRelativePose();
   // Points of the last frames that local mapping replaced (fused) since: their survivors.
   void checkReplacedInLastFrames(const MapReadLock& lock);
-  void reset();
+  // archive: set the map aside (Map::archive) instead of dropping it.
+  void reset(bool archive = false);
   // Carries the poses kept between frames through the map's corrections since the last frame
   // (loop closing, Map::correctionSince).
   void followMapCorrections();
@@ -160,7 +164,7 @@ class Tracking {
   Frame current_;        // the frame being tracked
   std::uint64_t nextFrameId_ = 0;
   std::vector<RelativePose> relative_;
-  std::uint64_t resets_ = 0;
+  std::uint64_t resets_ = 0, archived_ = 0;
   std::uint64_t discardedKeyFrames_ = 0;
   double lastKeyFrameMedianDepth_ = -1.0;
   bool allowReset_ = true;

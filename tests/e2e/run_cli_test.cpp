@@ -534,6 +534,44 @@ TEST(RunFeatureless, FeaturelessFramesAreLostThenFoundAgain) {
   }
 }
 
+TEST(RunBlackout, AMapGivenUpAfterASecondLostIsMergedBackWhenTheCameraSeesItAgain) {
+  // The robot's lap (430 frames at 320x240) with frames 140-184 black: 1.5 s without an image, so
+  // RGB-D tracking gives up after a second and starts a new map where the images come back (at
+  // the last pose it knew, 45 frames of driving behind). The old map is archived, not dropped; when
+  // the lap returns to the start, loop closing recognizes it and merges it back, and the whole
+  // trajectory is in one frame again. With --no-loop the two maps stay apart: the same alignment
+  // leaves the first 140 frames 0.3 m off.
+  TempDir t;
+  auto s = runCli("synth pioneer --out '" + (t / "seq").string() + "' --size 320x240 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  for (int n = 141; n <= 185; ++n)
+    cv::imwrite((t / "seq" / listedFile(t / "seq" / "rgb.txt", n)).string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(0)));
+  double ate[2] = {0, 0};
+  for (const bool loop : {true, false}) {
+    const fs::path out = t / (loop ? "merged" : "apart");
+    auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                    "' --out '" + out.string() + "' --quiet --sequential --interp off" + (loop ? "" : " --no-loop"));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_EQ(j["resets"], 1) << loop;
+    EXPECT_EQ(j["maps_archived"], 1) << loop;
+    EXPECT_EQ(j["loop_closing"]["maps_merged"], loop ? 1 : 0);
+    EXPECT_GE(j["tracked"].get<int>(), 380) << loop;  // all but the black frames (and a few after)
+    auto e = runCli("eval '" + (t / "seq" / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
+                    "' --json");
+    ASSERT_EQ(e.exitCode, 0) << e.output;
+    ate[loop ? 0 : 1] = nlohmann::json::parse(e.output)["rmse"].get<double>();
+    if (loop) {
+      const auto& merge = j["loop_closing"]["loops"][0];
+      EXPECT_TRUE(merge["merge"].get<bool>());
+      EXPECT_GE(merge["merged_keyframes"].get<int>(), 5);
+    }
+  }
+  std::printf("  ATE merged %.4f m, maps apart %.4f m\n", ate[0], ate[1]);
+  EXPECT_LT(ate[0], 0.02);
+  EXPECT_GT(ate[1], 0.1);
+}
+
 namespace {
 
 // Starts `interpslam run ARGS` with its output into log; returns the child's pid.

@@ -1,5 +1,5 @@
 // The map layer on hand-built keyframes: observations, covisibility weights and the spanning tree,
-// setBad (re-parenting, culled points, the frozen T_cp), purgeBad and clear.
+// setBad (re-parenting, culled points, the frozen T_cp), purgeBad and clear, archive and merge.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -168,6 +168,68 @@ TEST(Map, PurgeBadDropsWhatTurnedBadAndClearForgetsEverything) {
   EXPECT_EQ(e->id, 3u);
   EXPECT_EQ(h.map.origin(), e);
   EXPECT_TRUE(e->origin);
+}
+
+TEST(Map, AnArchivedMapLeavesTheActiveSetsAndMergesBackThroughASimilarity) {
+  HandBuiltMap h;
+  KeyFrame* a = h.keyFrame();
+  KeyFrame* b = h.keyFrame(100, shiftedBy(0.1));
+  KeyFrame* c = h.keyFrame(100, shiftedBy(0.2));
+  h.shared(a, 0, b, 0, 20);
+  h.shared(b, 20, c, 0, 20);
+  for (KeyFrame* kf : {a, b, c}) kf->updateConnections();
+  ASSERT_EQ(b->parent, a);
+  ASSERT_EQ(c->parent, b);
+  MapPoint* p = a->points[0];
+  p->position = {0.3, -0.2, 2.0};
+  const std::uint64_t epoch = h.map.epoch();
+
+  h.map.archive();
+  // gone from the active map, still good, in archived map 0; a new active map starts
+  EXPECT_EQ(h.map.numKeyFrames(), 0u);
+  EXPECT_EQ(h.map.numMapPoints(), 0u);
+  EXPECT_EQ(h.map.origin(), nullptr);
+  EXPECT_GT(h.map.epoch(), epoch);
+  EXPECT_FALSE(a->bad || b->bad || c->bad || p->bad);
+  EXPECT_FALSE(h.map.isActive(b));
+  EXPECT_EQ(h.map.archivedMaps(), 1u);
+  EXPECT_EQ(h.map.archivedMapOf(c), 0);
+  KeyFrame* d = h.keyFrame(100, shiftedBy(5.0));
+  KeyFrame* e = h.keyFrame(100, shiftedBy(5.1));
+  EXPECT_EQ(h.map.origin(), d);
+  EXPECT_TRUE(d->origin);
+  EXPECT_EQ(h.map.archivedMapOf(d), -1);
+  e->parent = d;
+  d->children.insert(e);
+
+  // merged back through W (archived world -> active world), re-rooted at c, hung from e
+  const Similarity W(2.0, expSO3({0.0, 0.3, 0.1}), {1.0, 2.0, 3.0});
+  const Eigen::Vector3d centreB = b->cameraCenter(), pointP = p->position;
+  const Eigen::Matrix3d Rb = b->T_cw.R;
+  const Eigen::Vector3d pInA = a->T_cw * p->position;
+  h.map.mergeArchived(0, W, c, e);
+  EXPECT_EQ(h.map.numKeyFrames(), 5u);
+  EXPECT_EQ(h.map.numMapPoints(), 40u);
+  EXPECT_TRUE(h.map.isActive(a));
+  EXPECT_EQ(h.map.archivedMapOf(a), -1);
+  EXPECT_EQ(h.map.origin(), d);  // the active map's origin stays the fixed one
+  EXPECT_FALSE(a->origin);
+  // points move by W, camera centres too, orientations turn by W's rotation (scale leaves them)
+  EXPECT_LT((p->position - W * pointP).norm(), 1e-12);
+  EXPECT_LT((b->cameraCenter() - W * centreB).norm(), 1e-12);
+  EXPECT_LT((b->T_cw.R - Rb * W.R.transpose()).norm(), 1e-12);
+  // the point still projects where it did in a (a similarity moves the scene and the cameras alike)
+  const Eigen::Vector3d inA = a->T_cw * p->position;
+  EXPECT_LT((inA.head<2>() / inA.z() - pInA.head<2>() / pInA.z()).norm(), 1e-12);
+  // the tree: e <- c <- b <- a (the path from c up to the old root reversed)
+  EXPECT_EQ(c->parent, e);
+  EXPECT_TRUE(e->children.count(c));
+  EXPECT_EQ(b->parent, c);
+  EXPECT_TRUE(c->children.count(b));
+  EXPECT_EQ(a->parent, b);
+  EXPECT_TRUE(b->children.count(a));
+  EXPECT_FALSE(a->children.count(b));
+  EXPECT_FALSE(b->children.count(c));
 }
 
 TEST(Map, ReplacingAPointMovesItsObservations) {

@@ -139,3 +139,35 @@ TEST(PlaceIndex, LoopCandidatesAreNeitherTheKeyFrameNorItsCovisiblesAndScoreAtLe
   (void)place0;
   (void)place2;
 }
+
+TEST(PlaceIndex, AnArchivedMapIsAMergeCandidateNotARelocalizationOne) {
+  Places places;
+  Fixture fx;
+  Map map;
+  map.setVocabulary(vocabularyOf(places));
+  KeyFrame* old1 = map.createKeyFrame(fx.frame(0, places.descriptors(1)));
+  KeyFrame* old2 = map.createKeyFrame(fx.frame(1, places.descriptors(2)));
+  map.archive();
+  EXPECT_EQ(map.placeIndex().size(), 0u);
+  EXPECT_EQ(map.archiveIndex().size(), 2u);
+  KeyFrame* current = map.createKeyFrame(fx.frame(2, places.descriptors(1)));
+  KeyFrame* other = map.createKeyFrame(fx.frame(3, places.descriptors(3)));
+  BowVector query;
+  FeatureVector unused;
+  map.vocabulary()->transform(places.descriptors(1), query, unused, KeyFrame::kBowLevelsUp);
+  // tracking relocalizes in the active map only; loop closing finds the archived view of place 1
+  for (KeyFrame* k : relocalizationCandidatesOf(map, query)) EXPECT_TRUE(map.isActive(k)) << k->id;
+  std::vector<KeyFrame*> c = mergeCandidatesOf(map, *current, 0.0);
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(c.front(), old1);
+  for (KeyFrame* k : c) EXPECT_FALSE(map.isActive(k));
+  EXPECT_TRUE(mergeCandidatesOf(map, *current, 1.01).empty());
+  // merged back, the archive is empty and its keyframes are loop material like any other
+  map.mergeArchived(0, Similarity(), old1, current);
+  EXPECT_EQ(map.archiveIndex().size(), 0u);
+  EXPECT_TRUE(mergeCandidatesOf(map, *current, 0.0).empty());
+  EXPECT_EQ(map.placeIndex().size(), 4u);
+  EXPECT_EQ(loopCandidatesOf(map, *current, 0.0).front(), old1);
+  (void)old2;
+  (void)other;
+}
