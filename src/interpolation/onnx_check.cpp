@@ -1,6 +1,7 @@
 #include "interpolation/onnx_check.hpp"
 
 #include <cstdint>
+#include <climits>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -15,7 +16,7 @@ namespace {
 constexpr int kModelGraph = 7;
 constexpr int kGraphNode = 1, kGraphInitializer = 5;
 constexpr int kNodeAttribute = 5;
-constexpr int kAttrTensor = 5, kAttrGraph = 6, kAttrTensors = 10, kAttrGraphs = 11;
+constexpr int kAttrInt = 3, kAttrTensor = 5, kAttrGraph = 6, kAttrInts = 8, kAttrTensors = 10, kAttrGraphs = 11;
 constexpr int kTensorDims = 1, kTensorDataType = 2, kTensorFloatData = 4, kTensorInt32Data = 5,
               kTensorInt64Data = 7, kTensorRawData = 9, kTensorDoubleData = 10, kTensorUint64Data = 11,
               kTensorDataLocation = 14;
@@ -115,7 +116,33 @@ std::uint64_t countRepeated(const Field& f, std::uint64_t fixedSize) {
   return n;
 }
 
+// OpenCV's importer also sizes vectors by the integers of shape-like constants and attributes
+// (a Constant of 6.6e12 feeding a Reshape asked for 26 TB; found by fuzzing): an integer beyond
+// 2^24 that is not one of the "to the end" sentinels exporters write (INT32 / INT64 max, min) is
+// no size, axis or count any model uses.
+void checkInteger(std::int64_t v, const char* where) {
+  constexpr std::int64_t kLimit = std::int64_t{1} << 24;
+  constexpr std::int64_t i32max = INT32_MAX, i32min = INT32_MIN, i64max = INT64_MAX, i64min = INT64_MIN;
+  if ((v >= -kLimit && v <= kLimit) || v == i32max || v == i32min || v == -i32max || v == i64max || v == i64min ||
+      v == -i64max)
+    return;
+  throw Malformed{std::string("an integer ") + std::to_string(v) + " in " + where +
+                  " (beyond 2^24 and not a sentinel: no size a model uses)"};
+}
+
+// The integers of a repeated int64 / int32 field (packed or not): varints, two's complement.
+void checkIntegers(const Field& f, const char* where) {
+  if (f.wireType == 0) return checkInteger(static_cast<std::int64_t>(f.value), where);
+  if (f.wireType != 2) return;
+  Span s = f.bytes;
+  while (!s.empty()) checkInteger(static_cast<std::int64_t>(readVarint(s)), where);
+}
+
+// Integer tensors of at most this many elements are shape-like constants whose values are checked.
+constexpr std::uint64_t kShapeLikeElements = 64;
+
 void checkTensor(Span s) {
+  const Span whole = s;
   std::vector<std::uint64_t> dims;
   std::uint64_t type = 0, rawBytes = 0, typed = 0, typedField = 0;
   bool raw = false;
@@ -162,6 +189,23 @@ void checkTensor(Span s) {
     if (typed != elements)
       throw Malformed{"a tensor of " + shape + " holds " + std::to_string(typed) + " typed value(s)"};
   }
+  // the values of a small integer tensor (INT32 = 6, INT64 = 7)
+  if ((type != 6 && type != 7) || elements > kShapeLikeElements) return;
+  for (Span t = whole; !t.empty();) {
+    const Field f = readField(t);
+    if (f.number == kTensorRawData) {
+      const std::uint64_t size = elementSize(type);
+      for (const std::uint8_t* q = f.bytes.p; q + size <= f.bytes.end; q += size) {
+        std::uint64_t u = 0;
+        for (std::uint64_t b = 0; b < size; ++b) u |= static_cast<std::uint64_t>(q[b]) << (8 * b);
+        const std::int64_t v = size == 4 ? static_cast<std::int64_t>(static_cast<std::int32_t>(u))
+                                         : static_cast<std::int64_t>(u);
+        checkInteger(v, "an integer tensor");
+      }
+    } else if (f.number == kTensorInt32Data || f.number == kTensorInt64Data) {
+      checkIntegers(f, "an integer tensor");
+    }
+  }
 }
 
 void checkGraph(Span s, int depth);
@@ -169,6 +213,7 @@ void checkGraph(Span s, int depth);
 void checkAttribute(Span s, int depth) {
   while (!s.empty()) {
     const Field f = readField(s);
+    if (f.number == kAttrInt || f.number == kAttrInts) checkIntegers(f, "a node attribute");
     if (f.wireType != 2) continue;
     if (f.number == kAttrTensor || f.number == kAttrTensors) checkTensor(f.bytes);
     if (f.number == kAttrGraph || f.number == kAttrGraphs) checkGraph(f.bytes, depth + 1);

@@ -5,7 +5,10 @@
 // path, tests/fuzz). This walks the protobuf wire format of ModelProto -> GraphProto ->
 // initializers and node attributes (sub-graphs too) and requires that every tensor holds exactly
 // the elements its dims give, in raw_data or in the typed field of its data type, and that the
-// file is well-formed protobuf. It does not check the graph itself.
+// file is well-formed protobuf. The importer also sizes vectors by the integers of small integer
+// tensors (Constant shapes) and of node attributes: those must be within 2^24 or be one of the
+// INT32 / INT64 max / min sentinels exporters write for "to the end". It does not check the graph
+// itself.
 #include <string>
 
 namespace interpslam {

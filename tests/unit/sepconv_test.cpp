@@ -225,6 +225,38 @@ TEST(SepconvModel, ATensorShorterThanItsShapeIsAnErrorBeforeOpenCVReadsIt) {
   }
 }
 
+TEST(SepconvModel, AnIntegerConstantNoModelUsesIsAnErrorBeforeOpenCVSizesByIt) {
+  // a Constant of 6.6e12 (one byte of the fixture's first Constant changed) made OpenCV's importer
+  // ask for 26 TB (found by fuzzing, kept in tests/fuzz/regressions/model/)
+  const std::filesystem::path dir = std::filesystem::path(INTERPSLAM_SOURCE_DIR) / "tests";
+  const std::string huge = (dir / "fuzz" / "regressions" / "model" / "huge-integer-constant.onnx").string();
+  std::string e = interpslam::test::errorOf([&] { SepconvModel m(huge); });
+  EXPECT_NE(e.find("huge-integer-constant.onnx"), std::string::npos) << e;
+  EXPECT_NE(e.find("an integer 6597069766657 in an integer tensor"), std::string::npos) << e;
+  // the sentinels exporters write for "to the end" (INT64 max in a Slice's ends) pass: the fixture
+  // with that Constant set to INT64 max, and to 2^24
+  std::string bytes;
+  {
+    std::ifstream in(kFixtures / "tiny-k17.onnx", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string constant("\x4a\x08\x01\x00\x00\x00\x00\x00\x00\x00", 10);  // raw_data = int64 1
+  const std::size_t at = bytes.find(constant);
+  ASSERT_NE(at, std::string::npos);
+  const std::filesystem::path edited = std::filesystem::temp_directory_path() / "interpslam_sepconv_int.onnx";
+  auto withValue = [&](std::uint64_t v) {
+    std::string b = bytes;
+    for (int k = 0; k < 8; ++k) b[at + 2 + k] = static_cast<char>((v >> (8 * k)) & 0xff);
+    std::ofstream(edited, std::ios::binary) << b;
+    return edited.string();
+  };
+  EXPECT_NO_THROW(checkOnnxTensors(withValue(0x7fffffffffffffffull)));
+  EXPECT_NO_THROW(checkOnnxTensors(withValue(1ull << 24)));
+  EXPECT_THROW(checkOnnxTensors(withValue((1ull << 24) + 1)), Error);
+  EXPECT_THROW(checkOnnxTensors(withValue(static_cast<std::uint64_t>(-(std::int64_t{1} << 30)))), Error);
+  std::filesystem::remove(edited);
+}
+
 // --- the shipped model on a rendered triplet ----------------------------------------------------------
 
 double psnr(const cv::Mat& a, const cv::Mat& b) { return cv::PSNR(a, b); }
