@@ -98,10 +98,11 @@ clean:
 # its input in build-fuzz/crashes/<target>/: add it to tests/fuzz/regressions/<target>/ (the unit
 # test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_RUNS=60000`.
 # Inputs are cut at 4096 bytes (the model target's at 300000: its seed is a 264 KB ONNX file).
-# FUZZ_RUNS=N instead runs a fixed number of inputs from a fixed seed (FUZZ_SEED), the same inputs
-# on every machine (the model target a 20th of them: each of its inputs is an ONNX load). `.ci/run`
-# does that, so CI checks the found bugs stay fixed and one CI run does not fail where the next
-# passes; exploring for new bugs is `make fuzz` with a time budget and a fresh seed.
+# FUZZ_RUNS=N instead runs a fixed number of inputs from a fixed seed (FUZZ_SEED; the model target
+# a 20th of them: each of its inputs is an ONNX load). `.ci/run` does that: nearly the same inputs
+# on every run of one build (libFuzzer's scheduling still varies a little), so CI checks that what
+# was found stays fixed instead of failing at random on new finds; exploring for new bugs is `make
+# fuzz` with a time budget (and another FUZZ_SEED with FUZZ_RUNS).
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS ?=
