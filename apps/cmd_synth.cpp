@@ -27,6 +27,7 @@ struct SynthArgs {
   int burstFrames = 0, burstOnset = 40, burstRamp = 0;
   std::string texture = "colourful";
   double roomScale = 1.0;
+  int jpeg = 0;
   std::string layout;
   bool quiet = false;
 };
@@ -70,6 +71,7 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   o.burstRamp = a.burstRamp;
   o.texture = parseRoomTexture(a.texture);
   o.roomScale = a.roomScale;
+  o.jpegQuality = a.jpeg;
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
   Scenario scenario(kind, o);
@@ -79,8 +81,9 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   progress.finish();
   std::printf("synth %s: %d frames %dx%d (%.1f s at %.0f Hz), %s layout in %s\n", scenario.name().c_str(), s.frames,
               s.width, s.height, s.seconds, s.fps, sequenceLayoutName(s.layout).c_str(), s.out.string().c_str());
-  std::printf("  path %.2f m, max rotation %.4f rad/frame, rate %.3f, noise %.1f, blur %d\n", s.pathLength,
-              s.maxRotationPerFrame, scenario.rate(), o.noiseSigma, o.blurSamples);
+  std::printf("  path %.2f m, max rotation %.4f rad/frame, rate %.3f, noise %.1f, blur %d%s\n", s.pathLength,
+              s.maxRotationPerFrame, scenario.rate(), o.noiseSigma, o.blurSamples,
+              o.jpegQuality > 0 ? (", jpeg " + std::to_string(o.jpegQuality)).c_str() : "");
   std::printf("  render %.1f frames/s (%.1f ms/frame), total %.1f s\n", s.renderFps,
               s.frames > 0 ? 1000.0 * s.renderSeconds / s.frames : 0.0, s.totalSeconds);
   return 0;
@@ -125,6 +128,9 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
                   "room scenarios: the room's width and length times this, 0.5..4 (default 1: 6 x 5 m)");
   app->add_option("--burst-ramp", args->burstRamp,
                   "with --burst-frames: frames over which each burst's rate ramps up (default 0: a sudden onset)");
+  app->add_option("--jpeg", args->jpeg,
+                  "JPEG quality 1..100: each colour frame passes through JPEG at it (the artefacts of recompressed "
+                  "RGB, as in TUM's sequences; the files stay PNG); default 0: none");
   app->add_option("--layout", args->layout, "tum | kitti (default: tum for room scenarios, kitti for street-turns)");
   app->add_flag("--quiet", args->quiet, "no progress line");
   cmds.push_back({app, [args, app] { return runSynth(*args, *app); }});

@@ -5,6 +5,8 @@
 #include <numbers>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "synth/random.hpp"
 #include "util/error.hpp"
@@ -223,6 +225,8 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   requireOption(std::isfinite(o.noiseSigma) && o.noiseSigma >= 0 && o.noiseSigma <= 100, "--noise",
                 "sigma must be in 0..100 grey levels");
   requireOption(o.blurSamples >= 1 && o.blurSamples <= 64, "--blur", "samples must be in 1..64 (1: no blur)");
+  requireOption(o.jpegQuality >= 0 && o.jpegQuality <= 100, "--jpeg",
+                "quality must be in 1..100 (0: none), got " + std::to_string(o.jpegQuality));
   requireOption(std::isfinite(o.exposure) && o.exposure >= 0 && o.exposure <= 1, "--exposure",
                 "must be in 0..1 frame intervals");
   requireOption(std::isfinite(o.start) && o.start >= 0 && o.start <= 1000000, "--start",
@@ -356,7 +360,14 @@ RenderedImage Scenario::renderFrame(int i) const {
     if (depth.empty()) renderer.render(poseAt(i), camera_, nullptr, &depth);
   }
   if (options_.noiseSigma > 0) addImageNoise(colour, options_.noiseSigma, options_.seed, i);
-  return toRenderedImage(colour, depth);
+  RenderedImage out = toRenderedImage(colour, depth);
+  if (options_.jpegQuality > 0) {
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".jpg", out.colour, bytes, {cv::IMWRITE_JPEG_QUALITY, options_.jpegQuality});
+    out.colour = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    cv::cvtColor(out.colour, out.grey, cv::COLOR_BGR2GRAY);
+  }
+  return out;
 }
 
 Trajectory Scenario::groundTruth(double t0) const {

@@ -74,6 +74,9 @@ struct ScenarioOptions {
   // the ceiling height stay. At 2 most walls lie beyond an RGB-D camera's ThDepth (3.1 m for TUM
   // settings), where keyframes add fewer points (README "Sustained fast rotation").
   double roomScale = 1.0;
+  // 1..100: each frame's colour image passes through JPEG at this quality (the blocking and ringing
+  // of recompressed RGB, as TUM's JPEG-recompressed sequences have); 0: none (lossless frames)
+  int jpegQuality = 0;
 };
 
 // "colourful" | "plain" (the room texture styles a scenario can use)

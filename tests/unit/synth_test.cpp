@@ -613,6 +613,55 @@ TEST(SynthEffects, NoiseAndBlurChangeTheImage) {
   EXPECT_LT(energy(b.grey), 0.8 * energy(s.grey));
 }
 
+TEST(SynthEffects, JpegLeavesBlockArtefactsAndKeepsDepth) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  const Scenario& sharp = cached(ScenarioKind::Spin, 160, 120);
+  o.jpegQuality = 75;
+  Scenario jpeg(ScenarioKind::Spin, o);
+  o.jpegQuality = 10;
+  Scenario worse(ScenarioKind::Spin, o);
+  const int frame = 20;
+  RenderedImage s = sharp.renderFrame(frame), j = jpeg.renderFrame(frame), w = worse.renderFrame(frame);
+  // the same image, a few grey levels off, more so at a lower quality; depth untouched
+  cv::Mat diff;
+  cv::absdiff(s.colour, j.colour, diff);
+  const double at75 = cv::mean(diff)[0];
+  cv::absdiff(s.colour, w.colour, diff);
+  const double at10 = cv::mean(diff)[0];
+  EXPECT_GT(at75, 0.3);
+  EXPECT_LT(at75, 15.0);  // 160x120 colourful walls: dense corners, chroma subsampling
+  std::printf("  mean |colour - jpeg| at quality 75: %.2f, at 10: %.2f grey levels\n", at75, at10);
+  EXPECT_GT(at10, 1.5 * at75);
+  EXPECT_EQ(maxAbsDiff(s.depth, j.depth), 0.0);
+  EXPECT_EQ(maxAbsDiff(jpeg.renderFrame(frame).colour, j.colour), 0.0);  // deterministic
+  // grey follows the decoded colour
+  cv::Mat grey;
+  cv::cvtColor(j.colour, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(maxAbsDiff(grey, j.grey), 0.0);
+  // 8x8 blocks: the error jumps more across block borders than inside blocks, at quality 10
+  cv::Mat e;
+  cv::absdiff(s.grey, w.grey, e);
+  e.convertTo(e, CV_32F);
+  double across = 0, inside = 0;
+  int nAcross = 0, nInside = 0;
+  for (int y = 0; y < e.rows; ++y)
+    for (int x = 1; x < e.cols; ++x) {
+      const double step = std::abs(e.at<float>(y, x) - e.at<float>(y, x - 1));
+      if (x % 8 == 0) {
+        across += step;
+        ++nAcross;
+      } else {
+        inside += step;
+        ++nInside;
+      }
+    }
+  EXPECT_GT(across / nAcross, 1.2 * inside / nInside);
+  o.jpegQuality = 101;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+}
+
 TEST(SynthScenario, OptionsAreValidated) {
   ScenarioOptions o;
   o.frames = 1;
