@@ -96,7 +96,7 @@ clean:
 # build-fuzz/, each run for FUZZ_SECONDS from its seed corpus (tests/fuzz/corpus/<target>/, plus
 # what earlier runs found, kept in build-fuzz/corpus/<target>/). A crash stops the run and leaves
 # its input in build-fuzz/crashes/<target>/: add it to tests/fuzz/regressions/<target>/ (the unit
-# test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_RUNS=60000`.
+# test FuzzCorpus replays those) and fix the parser. `.ci/run` runs `make fuzz FUZZ_RUNS=20000`.
 # Inputs are cut at 4096 bytes (the model target's at 300000: its seed is a 264 KB ONNX file).
 # FUZZ_RUNS=N instead runs a fixed number of inputs from a fixed seed (FUZZ_SEED; the model target
 # a 20th of them: each of its inputs is an ONNX load). `.ci/run` does that: nearly the same inputs
