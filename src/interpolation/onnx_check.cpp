@@ -142,8 +142,8 @@ void checkIntegers(const Field& f, const char* where) {
 constexpr std::uint64_t kShapeLikeElements = 64;
 
 void checkTensor(Span s) {
-  const Span whole = s;
   std::vector<std::uint64_t> dims;
+  std::vector<Field> values;  // raw_data and the int32 / int64 fields, for the integer check
   std::uint64_t type = 0, rawBytes = 0, typed = 0, typedField = 0;
   bool raw = false;
   while (!s.empty()) {
@@ -161,11 +161,14 @@ void checkTensor(Span s) {
       case kTensorRawData:
         raw = true;
         rawBytes = static_cast<std::uint64_t>(f.bytes.end - f.bytes.p);
+        values.push_back(f);
         break;
       case kTensorFloatData: typed += countRepeated(f, 4); typedField = f.number; break;
       case kTensorDoubleData: typed += countRepeated(f, 8); typedField = f.number; break;
       case kTensorInt32Data:
       case kTensorInt64Data:
+        values.push_back(f);
+        [[fallthrough]];
       case kTensorUint64Data: typed += countRepeated(f, 0); typedField = f.number; break;
       case kTensorDataLocation:
         if (f.value != 0) throw Malformed{"a tensor with external data (not supported)"};
@@ -191,8 +194,7 @@ void checkTensor(Span s) {
   }
   // the values of a small integer tensor (INT32 = 6, INT64 = 7)
   if ((type != 6 && type != 7) || elements > kShapeLikeElements) return;
-  for (Span t = whole; !t.empty();) {
-    const Field f = readField(t);
+  for (const Field& f : values) {
     if (f.number == kTensorRawData) {
       const std::uint64_t size = elementSize(type);
       for (const std::uint8_t* q = f.bytes.p; q + size <= f.bytes.end; q += size) {
@@ -202,7 +204,7 @@ void checkTensor(Span s) {
                                          : static_cast<std::int64_t>(u);
         checkInteger(v, "an integer tensor");
       }
-    } else if (f.number == kTensorInt32Data || f.number == kTensorInt64Data) {
+    } else {  // int32_data / int64_data
       checkIntegers(f, "an integer tensor");
     }
   }
