@@ -74,7 +74,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     }
                     if (*stride < 1) throw Error("--stride: must be a positive number of frames");
                     o->stride = static_cast<std::size_t>(*stride);
-                    InterruptGuard interrupt;  // SIGINT / SIGTERM: stop between frames, write what was done
+                    InterruptGuard interrupt;  // SIGINT / SIGTERM: stop between frames, write what was done (armed at the first frame)
                     RunSummary s = runSequence(*o);
                     std::printf("%s", formatRunSummary(s).c_str());
                     if (const int sig = interruptSignal(); sig && !s.interruptedBy.empty()) {

@@ -107,6 +107,43 @@ class Reader {
   std::string file_;
 };
 
+// A settings file is one YAML document. OpenCV 4.6's parser loops forever on some
+// malformed document markers (a line "----p" followed by "----", indented or not), so
+// "---" and "..." lines are checked here, before FileStorage sees the file: "---" may
+// open the document once, before any key; "..." may only close it.
+void checkDocumentMarkers(std::istream& in, const std::string& file) {
+  std::string line;
+  int lineNo = 1;
+  bool content = false, started = false, ended = false;
+  auto markerOnly = [](const std::string& rest) {
+    const size_t k = rest.find_first_not_of(" \t\r");
+    return k == std::string::npos || rest[k] == '#';
+  };
+  while (std::getline(in, line)) {
+    ++lineNo;
+    const size_t b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    const std::string where = "line " + std::to_string(lineNo) + ": ";
+    if (ended)
+      throw Error(file, "malformed YAML: " + where + "text after the end-of-document marker '...' (a settings file is one YAML document)");
+    if (line.compare(b, 3, "---") == 0) {
+      if (!markerOnly(line.substr(b + 3)))
+        throw Error(file, "malformed YAML: " + where + "a line starting with '---' that is not a document marker");
+      if (started || content)
+        throw Error(file, "malformed YAML: " + where + "a second document marker '---' (a settings file is one YAML document)");
+      started = true;
+      continue;
+    }
+    if (line.compare(b, 3, "...") == 0) {
+      if (!markerOnly(line.substr(b + 3)))
+        throw Error(file, "malformed YAML: " + where + "a line starting with '...' that is not an end-of-document marker");
+      ended = true;
+      continue;
+    }
+    if (line[b] != '%') content = true;
+  }
+}
+
 }  // namespace
 
 Settings loadSettings(const fs::path& path) {
@@ -120,6 +157,7 @@ Settings loadSettings(const fs::path& path) {
     std::getline(probe, first);
     if (first.rfind("%YAML", 0) != 0)
       throw Error(file, "not an ORB-SLAM2 settings file (the first line must be %YAML:1.0)");
+    checkDocumentMarkers(probe, file);
   }
   cv::FileStorage storage;
   try {

@@ -167,6 +167,7 @@ RunSummary runSequence(const RunOptions& o) {
   auto t0 = std::chrono::steady_clock::now();
   double firstStamp = 0.0;
   std::vector<double> depthScales;
+  armInterrupts();  // from here a signal stops the run between frames and keeps what was done
   for (std::size_t i = 0; i < n; ++i) {
     // SIGINT / SIGTERM under an InterruptGuard (`run`): stop between frames, keep what was done
     if (const int sig = interruptSignal()) {

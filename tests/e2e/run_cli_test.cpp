@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -651,5 +652,26 @@ TEST(RunKilled, SigkillLeavesNoHalfWrittenFile) {
   const int status = runAndSignalAfterTwoSeconds(t, SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), SIGKILL);
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
+}
+
+TEST(RunInterruptDuringSetup, SigtermEndsARunThatHasNotReachedItsFirstFrame) {
+  // setup (settings, dataset, vocabulary, model) polls no flag: a signal there must end the
+  // process at once, not be caught and wait for a frame loop that may never begin. The settings
+  // file is a FIFO nobody writes, so the run blocks opening it.
+  TempDir t;
+  auto r = runCli("synth slow-pan --out '" + (t / "seq").string() + "' --frames 10 --size 320x240 --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const fs::path fifo = t / "settings.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const pid_t pid = spawnRun({"--dataset", (t / "seq").string(), "--settings", fifo.string(), "--out",
+                              (t / "out").string(), "--vocab", "none", "--quiet"},
+                             t / "log.txt");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ::kill(pid, SIGTERM);
+  const int status = waitStatus(pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exited instead of ending by the signal: " << readText(t / "log.txt");
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
   for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
 }

@@ -145,6 +145,32 @@ TEST(Settings, BadValuesNameFileAndKey) {
   EXPECT_NE(errorOf([&] { loadSettings(t / "missing.yaml"); }).find("not found"), std::string::npos);
 }
 
+// One document: "---" may open it, "..." may close it. Anything else starting with those
+// is refused before OpenCV parses the file, because OpenCV 4.6 loops forever on some of
+// it (found by fuzzing: "----p" then "----", indented or not; the first case below).
+TEST(Settings, DocumentMarkersAreCheckedBeforeOpenCVParsesTheFile) {
+  TempDir t;
+  const std::string keys = std::string(kMinimalSettings).substr(std::string("%YAML:1.0\n").size());
+  auto load = [&](const std::string& text) {
+    writeText(t / "d.yaml", text);
+    return errorOf([&] { loadSettings(t / "d.yaml"); });
+  };
+  EXPECT_EQ(load("%YAML:1.0\n---\n" + keys), "");
+  EXPECT_EQ(load("%YAML:1.0\n# comment\n---  # start\n" + keys + "...\n\n# end\n"), "");
+  std::string e = load("%YAML:1.0\n  ----p\n  ----\n" + keys);
+  EXPECT_NE(e.find("d.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a document marker"), std::string::npos) << e;
+  EXPECT_NE(load("%YAML:1.0\n----p\n----\n").find("not a document marker"), std::string::npos);
+  e = load("%YAML:1.0\n" + keys + "---\nCamera.k1: 0.1\n");
+  EXPECT_NE(e.find("line 6"), std::string::npos) << e;
+  EXPECT_NE(e.find("second document marker"), std::string::npos) << e;
+  EXPECT_NE(load("%YAML:1.0\n---\n---\n" + keys).find("second document"), std::string::npos);
+  EXPECT_NE(load("%YAML:1.0\n" + keys + "...\nCamera.k1: 0.1\n").find("after the end-of-document"),
+            std::string::npos);
+  EXPECT_NE(load("%YAML:1.0\n....\n" + keys).find("not an end-of-document marker"), std::string::npos);
+}
+
 // ---------------------------------------------------------------- trajectories
 
 TEST(Trajectory, TumAndKittiRoundTrip) {
