@@ -215,6 +215,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"inliers_from_synthesized", r.inliersFromSynthesized},
                         {"inlier_age_median", r.inlierAgeMedian >= 0 ? nlohmann::json(r.inlierAgeMedian)
                                                                       : nlohmann::json(nullptr)},
+                        {"researched", r.researched},
                         {"keyframe", r.newKeyFrame},
                         {"keyframe_median_depth", r.newKeyFrame ? nlohmann::json(system.tracking().lastKeyFrameMedianDepth())
                                                                 : nlohmann::json(nullptr)},

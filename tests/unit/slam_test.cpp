@@ -6,6 +6,7 @@
 #include "slam/local_mapping.hpp"
 #include "slam/system.hpp"
 #include "slam/tracking.hpp"
+#include "slam/tracking/local_map_tracker.hpp"
 #include "test_support.hpp"
 
 using namespace interpslam;
@@ -125,6 +126,42 @@ TEST(SlamOptions, OrbSlam2PresetsSetTheirFields) {
   EXPECT_EQ(o.tracking.keyFrames.rgbdKeyFrameMinPoints, 0);
   EXPECT_EQ(o.tracking.keyFrames.rgbdMinTrackedWithDepth, 0);
   EXPECT_NO_THROW(o.validate());
+}
+
+// A frame whose matches are half wrong: the pose optimization keeps the right half and marks the
+// rest outliers. With researchInlierRatio above that half, the outliers are dropped and the local
+// map searched again around the pose: the keypoints the wrong matches held find their own points.
+TEST(LocalMapTracker, FewInliersSearchTheLocalMapAgainAroundTheOptimizedPose) {
+  auto inliersWith = [](float ratio, bool& researched) {
+    HandBuiltMap h(/*rgbd=*/true);
+    KeyFrame* kf = h.keyFrame(100);
+    std::vector<MapPoint*> points;
+    for (int i = 0; i < 100; ++i) points.push_back(h.point({{kf, i}}));
+    kf->updateConnections();
+    Frame current = h.frame(100);  // the keyframe's keypoints and descriptors, at its pose
+    // keypoints 0-49 hold their own points; 50-99 the points of keypoints 30-45 px away
+    for (int i = 0; i < 100; ++i) current.points[i] = points[i < 50 ? i : 50 + (i - 50 + 20) % 50];
+    LocalMapTrackerOptions o;
+    o.researchInlierRatio = ratio;
+    LocalMapTracker tracker(o, h.rig, h.scale);
+    KeyFrame* reference = nullptr;
+    FrameResult r;
+    MapReadLock lock(h.map.mutex());
+    EXPECT_TRUE(tracker.track(current, reference, false, false, r, lock));
+    EXPECT_EQ(reference, kf);
+    researched = r.researched;
+    int own = 0;
+    for (int i = 0; i < 100; ++i) own += current.points[i] == points[i] && !current.outlier[i];
+    EXPECT_EQ(own, r.inliers);  // every inlier is a right match
+    return r.inliers;
+  };
+  bool researched = true;
+  EXPECT_EQ(inliersWith(0.0f, researched), 50);  // ORB-SLAM2's one search
+  EXPECT_FALSE(researched);
+  EXPECT_EQ(inliersWith(0.4f, researched), 50);  // half are inliers: not below 0.4
+  EXPECT_FALSE(researched);
+  EXPECT_EQ(inliersWith(0.6f, researched), 100);
+  EXPECT_TRUE(researched);
 }
 
 TEST(TrackingSnapshot, RestoreTakesOutTheKeyFramesAndPointsOfTheAttempt) {

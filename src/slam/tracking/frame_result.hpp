@@ -26,6 +26,7 @@ struct FrameResult {
   int inView = 0;                 // local-map points that project into the frame (matched or not)
   int inliersFromSynthesized = 0; // inliers whose point a synthesized keyframe made (or refers to)
   double inlierAgeMedian = -1;    // median age of the inliers' points (seconds since their keyframe), -1 none
+  bool researched = false;        // few inliers: the local map was searched again around the pose (LocalMapTrackerOptions)
   bool motionModelUsed = false;
   bool newKeyFrame = false;
   bool relocalized = false;

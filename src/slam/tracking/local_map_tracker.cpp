@@ -25,6 +25,8 @@ void LocalMapTrackerOptions::validate() const {
   check(radiusFactorOblique > 0, "radiusFactorOblique", "positive", radiusFactorOblique);
   check(nnRatio > 0 && nnRatio <= 1, "nnRatio", "in (0, 1]", nnRatio);
   check(minInliers >= 0, "minInliers", "at least 0", minInliers);
+  check(researchInlierRatio >= 0 && researchInlierRatio <= 1, "researchInlierRatio", "in [0, 1]",
+        researchInlierRatio);
   check(minInliersAfterRelocalization >= 0, "minInliersAfterRelocalization", "at least 0",
         minInliersAfterRelocalization);
 }
@@ -108,10 +110,11 @@ struct Candidates {
 
 }  // namespace
 
-int LocalMapTracker::search(Frame& current, bool justRelocalized, int& inView, const MapReadLock&) {
+int LocalMapTracker::search(Frame& current, bool justRelocalized, bool countVisible, int& inView,
+                            const MapReadLock&) {
   // a synthesized frame is no observation: it leaves the points' visible/found counts (which
   // decide their culling) alone
-  const int seen = current.synthetic ? 0 : 1;
+  const int seen = current.synthetic || !countVisible ? 0 : 1;
   inView = 0;
   for (MapPoint* mp : current.points)
     if (mp && !mp->bad) {
@@ -158,10 +161,35 @@ bool LocalMapTracker::track(Frame& current, KeyFrame*& reference, bool justReloc
                             bool afterRelocalization, FrameResult& r, const MapReadLock& lock) {
   update(current, reference, lock);
   r.localKeyFrames = static_cast<int>(keyFrames_.size());
-  int found = search(current, justRelocalized, r.inView, lock);
+  int found = search(current, justRelocalized, true, r.inView, lock);
   r.matches += found;
   std::fill(current.outlier.begin(), current.outlier.end(), 0);
   optimizeFramePose(current, lock);
+  // Most matches outliers (a blurred onset, a poor prediction): the ones dropped may have taken
+  // keypoints from their right points, so search again around the optimized pose.
+  const float ratio = options_.researchInlierRatio;
+  if (ratio > 0) {
+    int matched = 0, good = 0;
+    for (int i = 0; i < current.size(); ++i) {
+      const MapPoint* mp = current.points[i];
+      if (!mp || mp->observations.empty()) continue;
+      ++matched;
+      if (!current.outlier[i]) ++good;
+    }
+    if (matched > 0 && good < ratio * matched) {
+      // the dropped points are candidates of the second search again (the first marked them seen)
+      for (int i = 0; i < current.size(); ++i)
+        if (current.outlier[i] && current.points[i]) {
+          current.points[i]->lastFrameSeen = UINT64_MAX;
+          current.points[i] = nullptr;
+        }
+      std::fill(current.outlier.begin(), current.outlier.end(), 0);
+      int inView = 0;
+      search(current, justRelocalized, false, inView, lock);
+      optimizeFramePose(current, lock);
+      r.researched = true;
+    }
+  }
   int inliers = 0;
   r.inliersFromSynthesized = 0;
   std::vector<double> ages;

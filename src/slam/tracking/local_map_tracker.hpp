@@ -29,6 +29,10 @@ struct LocalMapTrackerOptions {
   // inliers a frame needs to be tracked, and within a second of a relocalization (ORB-SLAM2: 30, 50)
   int minInliers = 30;
   int minInliersAfterRelocalization = 50;
+  // Where fewer than this fraction of the matched map points are inliers of the pose optimized
+  // from them, the outliers are dropped and the local map is searched again around that pose, and
+  // the pose optimized once more (0: never; ORB-SLAM2 searches once).
+  float researchInlierRatio = 0.4f;
   // Throws Error naming the option (LocalMapTrackerOptions::<field>).
   void validate() const;
 };
@@ -49,7 +53,9 @@ class LocalMapTracker {
 
  private:
   void update(Frame& current, KeyFrame*& reference, const MapReadLock& lock);
-  int search(Frame& current, bool justRelocalized, int& inView, const MapReadLock& lock);
+  // countVisible: the frame's view of the points counts for their culling statistics (the first
+  // search of a real frame; not a second search of the same frame)
+  int search(Frame& current, bool justRelocalized, bool countVisible, int& inView, const MapReadLock& lock);
 
   LocalMapTrackerOptions options_;
   const CameraRig& rig_;
