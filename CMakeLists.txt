@@ -116,8 +116,8 @@ target_link_libraries(interpslam INTERFACE interpslam_util interpslam_geometry i
                       interpslam_map interpslam_optim interpslam_interpolation interpslam_slam)
 
 # Above the library, on the application side: the run loop of `interpslam run` and `demo` (dataset
-# loop, --realtime pacing, progress, stats.json).
-interpslam_module(run DEPS interpslam_slam interpslam_io interpslam_util)
+# loop, --realtime pacing, progress, stats.json), and `compare` (runs as child processes, results).
+interpslam_module(run DEPS interpslam_slam interpslam_io interpslam_eval interpslam_util)
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(interpslam_cli ${app_srcs})

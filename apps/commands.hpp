@@ -23,5 +23,6 @@ void addDemoCommand(CLI::App& root, Commands& cmds);
 void addRunCommand(CLI::App& root, Commands& cmds);
 void addInterpCommand(CLI::App& root, Commands& cmds);
 void addVocabCommand(CLI::App& root, Commands& cmds);
+void addCompareCommand(CLI::App& root, Commands& cmds);
 
 }  // namespace interpslam::cli

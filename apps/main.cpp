@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   cli::addDemoCommand(root, cmds);
   cli::addInterpCommand(root, cmds);
   cli::addVocabCommand(root, cmds);
+  cli::addCompareCommand(root, cmds);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

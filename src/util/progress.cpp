@@ -6,9 +6,10 @@
 
 namespace interpslam {
 
-Progress::Progress(std::string label, std::size_t total, bool quiet)
+Progress::Progress(std::string label, std::size_t total, bool quiet, std::string unit)
     : label_(std::move(label)),
       total_(total),
+      unit_(std::move(unit)),
       active_(!quiet && ::isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
       last_(start_ - std::chrono::seconds(1)) {}
@@ -27,8 +28,12 @@ void Progress::update(std::size_t done) {
   double el = elapsedSeconds();
   double fps = el > 0 ? done / el : 0.0;
   double eta = fps > 0 ? (total_ - done) / fps : 0.0;
-  std::fprintf(stderr, "\r%s  %zu/%zu frames  %.1f fps  ETA %.0f s   ", label_.c_str(), done, total_,
-               fps, eta);
+  if (unit_ == "frames")
+    std::fprintf(stderr, "\r%s  %zu/%zu frames  %.1f fps  ETA %.0f s   ", label_.c_str(), done, total_, fps, eta);
+  else if (done == 0)
+    std::fprintf(stderr, "\r%s  %zu/%zu %s  ETA ?   ", label_.c_str(), done, total_, unit_.c_str());
+  else
+    std::fprintf(stderr, "\r%s  %zu/%zu %s  ETA %.0f s   ", label_.c_str(), done, total_, unit_.c_str(), eta);
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -1,0 +1,149 @@
+// interpslam compare: every interpolation configuration on every sequence (each a child
+// `interpslam run`), evaluated against the ground truth into one table (src/run/compare.hpp).
+// Arguments after `--` go to every run as given (`compare ... -- --max-frames 100 --mode mono`).
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "run/compare.hpp"
+#include "util/atomic_file.hpp"
+
+namespace interpslam::cli {
+
+namespace {
+
+struct CompareArgs {
+  std::vector<std::string> datasets;
+  std::string configs = "off,paper,always,adaptive";
+  std::string interpolator;
+  int repeat = 1;
+  int jobs = 1;
+  bool threaded = false;
+  long long seed = 0;
+  std::string settings;
+  std::string out;
+  std::string emitJobs;
+  std::string collect;
+  bool quiet = false;
+  std::vector<std::string> runArgs;
+};
+
+// The options compare sets itself on every run.
+const char* const kSetByCompare[] = {"--dataset", "--settings", "--out",  "--interp",
+                                     "--interpolator", "--sequential", "--seed", "--quiet"};
+
+// The pass-through arguments must be ones `run` accepts: parsed (not run) by a `run` command of
+// its own, so that a typo is one error line before anything runs.
+void checkRunArgs(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    const std::string name = a.substr(0, a.find('='));
+    for (const char* own : kSetByCompare)
+      if (name == own)
+        throw Error("-- " + name + ": compare sets " + name + " on every run itself (use compare's own option)");
+  }
+  CLI::App root;
+  Commands cmds;
+  addRunCommand(root, cmds);
+  std::vector<std::string> argv = {"interpslam", "run", "--dataset", "d", "--settings", "s", "--out", "o"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<const char*> cargv;
+  for (const auto& s : argv) cargv.push_back(s.c_str());
+  try {
+    root.parse(static_cast<int>(cargv.size()), cargv.data());
+  } catch (const CLI::ParseError& e) {
+    throw Error(std::string("arguments for run after --: ") + e.what());
+  }
+}
+
+std::filesystem::path selfExecutable() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("compare: cannot find its own executable (/proc/self/exe): " + ec.message());
+  return p;
+}
+
+int printCollected(const ComparePlan& plan) {
+  const CompareResults results = evaluatePlan(plan);
+  const std::string table = writeResults(plan, results);
+  std::printf("%s\nwrote %s, results.csv, table.md\n", table.c_str(), (plan.out / "results.json").string().c_str());
+  return allRunsSucceeded(results) ? 0 : kCompareSomeRunsFailed;
+}
+
+int runCompare(const CompareArgs& a, const CLI::App& app) {
+  if (!a.collect.empty()) {
+    for (const char* o : {"--dataset", "--out", "--emit-jobs", "--configs", "--repeat", "--settings"})
+      if (app.count(o)) throw Error(std::string("--collect: takes the output folder only, not ") + o);
+    return printCollected(readPlan(a.collect));
+  }
+  if (a.out.empty()) throw Error("--out: required (the output folder), unless --collect OUT");
+  if (a.seed < 0) throw Error("--seed: must be non-negative, got " + std::to_string(a.seed));
+  CompareOptions o;
+  for (const auto& d : a.datasets) o.datasets.emplace_back(d);
+  o.configs = parseConfigList(a.configs);
+  o.interpolator = a.interpolator;
+  o.repeat = a.repeat;
+  o.jobs = a.jobs;
+  o.threaded = a.threaded;
+  o.seed = static_cast<std::uint64_t>(a.seed);
+  o.settings = a.settings;
+  o.out = a.out;
+  o.quiet = a.quiet;
+  o.runArgs = a.runArgs;
+  checkRunArgs(o.runArgs);
+  o.executable = selfExecutable();
+  const ComparePlan plan = planComparison(o);  // every check; nothing written before
+
+  writePlan(plan);
+  const std::vector<const CompareRun*> pending = prepareRuns(plan);
+  if (!a.emitJobs.empty()) {
+    std::string lines;
+    for (const CompareRun* r : pending) lines += jobLine(*r) + "\n";
+    writeFileAtomic(a.emitJobs, lines);
+    std::printf("wrote %zu job lines to %s (%zu of %zu runs already finished) and %s\n", pending.size(),
+                a.emitJobs.c_str(), plan.runs.size() - pending.size(), plan.runs.size(),
+                (plan.out / "compare.json").string().c_str());
+    std::printf("run them (e.g. parallel -j 2 < %s), then: interpslam compare --collect %s\n", a.emitJobs.c_str(),
+                plan.out.string().c_str());
+    return 0;
+  }
+  if (!a.quiet)
+    std::fprintf(stderr, "interpslam compare: %zu runs (%zu finished before), %d at a time\n", plan.runs.size(),
+                 plan.runs.size() - pending.size(), o.jobs);
+  const PoolResult pool = runPending(pending, o.jobs, o.quiet);
+  for (const auto& f : pool.failures) std::fprintf(stderr, "interpslam compare: run failed: %s\n", f.c_str());
+  std::fflush(stderr);
+  return printCollected(plan);
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& root, Commands& cmds) {
+  auto a = std::make_shared<CompareArgs>();
+  auto* app = root.add_subcommand(
+      "compare",
+      "Run every interpolation configuration on every sequence and compare them (ATE, tracked %, resets, "
+      "synthesized frames, timing).\nArguments after -- go to every run, e.g. `-- --max-frames 200 --mode mono`. "
+      "Exit code 3: some run failed or is not done (its cell says so)");
+  app->add_option("--dataset", a->datasets, "Dataset folder (repeat for more sequences)")->take_all();
+  app->add_option("--configs", a->configs, "Interpolation policies, comma separated")->capture_default_str();
+  app->add_option("--interpolator", a->interpolator, "blend|flow|sepconv for every run (default: run's)");
+  app->add_option("--repeat", a->repeat, "Runs per cell: the table gives the median and the spread (min-max)")
+      ->capture_default_str();
+  app->add_option("-j,--jobs", a->jobs, "Runs at a time (child processes)")->capture_default_str();
+  app->add_flag("--threaded", a->threaded, "Runs with local mapping on its own thread (default: --sequential)");
+  app->add_option("--seed", a->seed, "RANSAC seed of the first repeat; repeat k uses SEED + k - 1")
+      ->capture_default_str();
+  app->add_option("--settings", a->settings, "Settings YAML for the sequences without a settings.yaml of their own");
+  app->add_option("--out", a->out, "Output folder: runs/, compare.json, results.json, results.csv, table.md");
+  app->add_option("--emit-jobs", a->emitJobs,
+                  "Write the unfinished runs as shell command lines to FILE (and OUT/compare.json) instead of running");
+  app->add_option("--collect", a->collect, "Build the results of the finished runs in OUT (after --emit-jobs)")
+      ->type_name("OUT");
+  app->add_flag("--quiet", a->quiet, "No progress line");
+  app->add_option("run-args", a->runArgs, "After --: arguments for every `interpslam run`");
+  cmds.push_back({app, [a, app] { return runCompare(*a, *app); }});
+}
+
+}  // namespace interpslam::cli

@@ -1,0 +1,273 @@
+// interpslam compare end to end on two small sequences rendered by `interpslam synth`: the runs as
+// child processes, the three result files agreeing with each other and with `eval`, resume, a
+// failed run as a cell, bad input as one error line, and --emit-jobs + GNU parallel + --collect.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <sstream>
+
+#include "test_support.hpp"
+
+using namespace interpslam;
+using namespace interpslam::test;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream is(s);
+  std::string l;
+  while (std::getline(is, l)) out.push_back(l);
+  return out;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t p = 0;
+  while (true) {
+    const std::size_t k = s.find(sep, p);
+    out.push_back(s.substr(p, k == std::string::npos ? std::string::npos : k - p));
+    if (k == std::string::npos) return out;
+    p = k + 1;
+  }
+}
+
+std::string listedFile(const fs::path& index, int n) {
+  std::istringstream is(readText(index));
+  std::string line;
+  int k = 0;
+  while (std::getline(is, line))
+    if (!line.empty() && line[0] != '#' && ++k == n) return line.substr(line.find(' ') + 1);
+  return {};
+}
+
+void expectOneLineError(const CommandResult& r, const std::string& mustContain) {
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  std::string out = r.output;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  EXPECT_EQ(out.find('\n'), std::string::npos) << r.output;
+  EXPECT_NE(out.find("interpslam: error: "), std::string::npos) << r.output;
+  EXPECT_NE(out.find(mustContain), std::string::npos) << "expected '" << mustContain << "' in: " << r.output;
+}
+
+// results.json, results.csv and table.md say the same of every cell; returns the JSON.
+json expectResultsAgree(const fs::path& out) {
+  const json j = json::parse(readText(out / "results.json"));
+  const std::string table = readText(out / "table.md");
+  const auto csv = lines(readText(out / "results.csv"));
+  EXPECT_EQ(csv.size(), 1 + j["sequences"].size() * j["configs"].size());
+  std::size_t row = 1;
+  for (const auto& s : j["sequences"]) {
+    const std::string name = s["name"].get<std::string>();
+    for (const auto& c : j["configs"]) {
+      const json& cell = s["cells"][c.get<std::string>()];
+      const auto f = split(csv.at(row++), ',');
+      EXPECT_EQ(f.at(0), name);
+      EXPECT_EQ(f.at(1), c);
+      EXPECT_EQ(f.at(2), cell["status"]);
+      EXPECT_EQ(f.at(12), cell["text"]);
+      if (cell["ate_rmse"].is_null()) {
+        EXPECT_EQ(f.at(5), "");
+      } else {
+        EXPECT_NEAR(std::stod(f.at(5)), cell["ate_rmse"]["median"].get<double>(), 1e-6);
+      }
+    }
+    // the table's row (the first that starts with the name: the ATE table) holds every cell's
+    // text in order, bold marks aside
+    std::string tableRow;
+    for (const auto& l : lines(table))
+      if (l.rfind("| " + name + " ", 0) == 0) {
+        tableRow = l;
+        break;
+      }
+    for (std::size_t k; (k = tableRow.find("**")) != std::string::npos;) tableRow.erase(k, 2);
+    EXPECT_FALSE(tableRow.empty()) << name << " in " << table;
+    std::size_t at = 0;
+    for (const auto& c : j["configs"]) {
+      const std::string text = "| " + s["cells"][c.get<std::string>()]["text"].get<std::string>() + " |";
+      const std::size_t k = tableRow.find(text, at);
+      EXPECT_NE(k, std::string::npos) << text << " in " << tableRow;
+      if (k != std::string::npos) at = k + text.size() - 1;
+    }
+  }
+  return j;
+}
+
+class CompareCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("comparecli");
+    auto a = runCli("synth slow-pan --out " + q(panA()) + " --frames 30 --size 320x240 --quiet");
+    ASSERT_EQ(a.exitCode, 0) << a.output;
+    auto b = runCli("synth slow-pan --out " + q(panB()) + " --frames 30 --size 320x240 --seed 2 --start 100 --quiet");
+    ASSERT_EQ(b.exitCode, 0) << b.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path panA() { return dir_->path() / "pan-a"; }
+  static fs::path panB() { return dir_->path() / "pan-b"; }
+  static std::string datasets() { return "--dataset " + q(panA()) + " --dataset " + q(panB()); }
+  static TempDir* dir_;
+};
+TempDir* CompareCli::dir_ = nullptr;
+
+}  // namespace
+
+TEST_F(CompareCli, RunsEveryConfigOnEverySequenceThenResumes) {
+  TempDir t("compare-run");
+  const fs::path out = t / "out";
+  const std::string cmd = "compare " + datasets() + " --configs off,adaptive -j 2 --quiet --out " + q(out) +
+                          " -- --max-frames 25";
+  auto r = runCli(cmd);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("| sequence | off | adaptive |"), std::string::npos) << r.output;
+  for (const char* f : {"compare.json", "results.json", "results.csv", "table.md"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  const json j = expectResultsAgree(out);
+  ASSERT_EQ(j["sequences"].size(), 2u);
+  EXPECT_EQ(j["sequences"][0]["name"], "pan-a");
+  EXPECT_EQ(j["sequences"][1]["name"], "pan-b");
+  for (const auto& s : j["sequences"])
+    for (const char* c : {"off", "adaptive"}) {
+      const json& cell = s["cells"][c];
+      EXPECT_EQ(cell["status"], "ok") << cell.dump();
+      EXPECT_EQ(cell["runs"][0]["frames"], 25) << "the run argument after -- reached the run";
+      EXPECT_DOUBLE_EQ(cell["tracked_pct"]["median"].get<double>(), 100.0);
+      const fs::path run = out / "runs" / s["name"].get<std::string>() / c;
+      for (const char* f : {"run.log", "stats.json", "trajectory.txt", "command.txt", "exit_code.txt"})
+        EXPECT_TRUE(fs::exists(run / f)) << run / f;
+      EXPECT_NE(readText(run / "run.log").find("tracking time per frame"), std::string::npos);
+      EXPECT_TRUE(json::parse(readText(run / "stats.json"))["sequential"].get<bool>());
+      // the cell's ATE is eval's (SE3 for RGB-D)
+      const fs::path gt = (s["name"] == "pan-a" ? panA() : panB()) / "groundtruth.txt";
+      auto e = runCli("eval " + q(gt) + " " + q(run / "trajectory.txt") + " --json");
+      ASSERT_EQ(e.exitCode, 0) << e.output;
+      EXPECT_NEAR(json::parse(e.output)["rmse"].get<double>(), cell["ate_rmse"]["median"].get<double>(), 1e-9);
+      EXPECT_LT(cell["ate_rmse"]["median"].get<double>(), 0.05);
+    }
+  // the best of each row in bold
+  const std::string table = readText(out / "table.md");
+  EXPECT_NE(table.find("**"), std::string::npos) << table;
+
+  // resume: nothing runs again, the results are the same
+  const auto stamp = fs::last_write_time(out / "runs" / "pan-a" / "off" / "stats.json");
+  const std::string before = readText(out / "results.json");
+  auto again = runCli(cmd);
+  ASSERT_EQ(again.exitCode, 0) << again.output;
+  EXPECT_EQ(fs::last_write_time(out / "runs" / "pan-a" / "off" / "stats.json"), stamp);
+  EXPECT_EQ(readText(out / "results.json"), before);
+  // one run's result gone: only that one runs again
+  fs::remove(out / "runs" / "pan-b" / "adaptive" / "stats.json");
+  auto third = runCli("compare " + datasets() + " --configs off,adaptive --out " + q(out) + " -- --max-frames 25");
+  ASSERT_EQ(third.exitCode, 0) << third.output;
+  EXPECT_NE(third.output.find("4 runs (3 finished before)"), std::string::npos) << third.output;
+  EXPECT_EQ(fs::last_write_time(out / "runs" / "pan-a" / "off" / "stats.json"), stamp);
+  EXPECT_TRUE(fs::exists(out / "runs" / "pan-b" / "adaptive" / "stats.json"));
+  // another run argument is another command: every run runs again
+  auto changed = runCli("compare --dataset " + q(panA()) + " --configs off --out " + q(out) + " -- --max-frames 20");
+  ASSERT_EQ(changed.exitCode, 0) << changed.output;
+  EXPECT_NE(changed.output.find("1 runs (0 finished before)"), std::string::npos) << changed.output;
+  EXPECT_EQ(json::parse(readText(out / "runs" / "pan-a" / "off" / "stats.json"))["frames"], 20);
+}
+
+TEST_F(CompareCli, AFailedRunIsACellAndTheComparisonGoesOn) {
+  TempDir t("compare-fail");
+  // a copy whose 20th image is damaged (found by run at that frame, not when compare opens the
+  // dataset), and a copy without ground truth
+  fs::copy(panA(), t / "broken", fs::copy_options::recursive);
+  const std::string victim = listedFile(t / "broken" / "rgb.txt", 20);
+  ASSERT_FALSE(victim.empty());
+  writeText(t / "broken" / victim, "garbage");
+  fs::copy(panA(), t / "nogt", fs::copy_options::recursive);
+  fs::remove(t / "nogt" / "groundtruth.txt");
+  const fs::path out = t / "out";
+  auto r = runCli("compare --dataset " + q(panA()) + " --dataset " + q(t / "broken") + " --dataset " + q(t / "nogt") +
+                  " --configs off --quiet --out " + q(out));
+  EXPECT_EQ(r.exitCode, 3) << r.output;  // documented: some run failed
+  EXPECT_NE(r.output.find("run failed: " + (out / "runs" / "broken" / "off").string() + ": exit 2"), std::string::npos)
+      << r.output;
+  const json j = expectResultsAgree(out);
+  EXPECT_EQ(j["sequences"][0]["cells"]["off"]["status"], "ok");
+  EXPECT_EQ(j["sequences"][1]["cells"]["off"]["status"], "failed");
+  EXPECT_EQ(j["sequences"][1]["cells"]["off"]["text"], "failed (exit 2)");
+  EXPECT_EQ(j["sequences"][1]["cells"]["off"]["runs"][0]["exit_code"], 2);
+  EXPECT_EQ(j["sequences"][2]["cells"]["off"]["status"], "no_ground_truth");
+  EXPECT_EQ(j["sequences"][2]["cells"]["off"]["text"], "tracked 100%");
+  EXPECT_FALSE(j["sequences"][2]["ground_truth"].get<bool>());
+  EXPECT_NE(readText(out / "runs" / "broken" / "off" / "run.log").find("cannot read image"), std::string::npos);
+  const std::string table = readText(out / "table.md");
+  EXPECT_NE(table.find("| broken | failed (exit 2) |"), std::string::npos) << table;
+  EXPECT_NE(table.find("No ground truth for nogt"), std::string::npos) << table;
+}
+
+TEST_F(CompareCli, BadInputIsOneErrorLineAndWritesNothing) {
+  TempDir t("compare-bad");
+  const fs::path out = t / "out";
+  fs::create_directories(t / "nosettings");
+  fs::copy(panA() / "rgb.txt", t / "nosettings" / "rgb.txt");
+  fs::copy(panA() / "rgb", t / "nosettings" / "rgb", fs::copy_options::recursive);
+  const std::string o = " --out " + q(out);
+  expectOneLineError(runCli("compare " + datasets() + " --configs off,turbo" + o),
+                     "--configs: unknown configuration 'turbo'");
+  expectOneLineError(runCli("compare --dataset " + q(t / "missing") + o), "--dataset: " + (t / "missing").string());
+  expectOneLineError(runCli("compare " + datasets() + " --repeat 0" + o), "--repeat: must be at least 1, got 0");
+  expectOneLineError(runCli("compare " + datasets() + " -j 0" + o), "-j: must be at least 1");
+  expectOneLineError(runCli("compare " + datasets() + " --bogus" + o), "--bogus");
+  expectOneLineError(runCli("compare " + datasets() + " --interpolator magic" + o), "--interpolator: 'magic'");
+  expectOneLineError(runCli("compare " + datasets() + " --dataset " + q(t / "nosettings") + o),
+                     "sequence 'nosettings' (" + (t / "nosettings").string() +
+                         "): no settings.yaml in the dataset folder and no --settings FILE");
+  expectOneLineError(runCli("compare " + datasets() + o + " -- --no-such-run-option"), "--no-such-run-option");
+  expectOneLineError(runCli("compare " + datasets() + o + " -- --out /tmp/x"), "compare sets --out");
+  expectOneLineError(runCli("compare " + datasets()), "--out");
+  expectOneLineError(runCli("compare --collect " + q(t / "nothing")), "compare.json: not found");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(t / "nosettings" / "settings.yaml"));
+}
+
+TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
+  if (std::system("command -v parallel > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "GNU parallel is not on PATH (scripts/install-deps.sh installs it): the emit-jobs + parallel "
+                    "+ collect path is not tested";
+  TempDir t("compare-jobs");
+  const fs::path out = t / "out", jobs = t / "jobs.txt";
+  auto e = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " + q(out) +
+                  " -- --max-frames 25");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  EXPECT_NE(e.output.find("wrote 4 job lines"), std::string::npos) << e.output;
+  EXPECT_TRUE(fs::exists(out / "compare.json"));
+  EXPECT_FALSE(fs::exists(out / "results.json")) << "emit-jobs runs nothing";
+  const auto lines0 = lines(readText(jobs));
+  ASSERT_EQ(lines0.size(), 4u);
+  for (const auto& l : lines0) {
+    EXPECT_EQ(l.rfind(std::string(INTERPSLAM_CLI) + " run --dataset /", 0), 0u) << l;
+    EXPECT_NE(l.find("--max-frames 25"), std::string::npos) << l;
+    EXPECT_NE(l.find("/run.log 2>&1"), std::string::npos) << l;
+  }
+  // collect before anything ran: every cell "not run", exit 3
+  auto early = runCli("compare --collect " + q(out));
+  EXPECT_EQ(early.exitCode, 3) << early.output;
+  EXPECT_NE(early.output.find("| pan-a | not run | not run |"), std::string::npos) << early.output;
+
+  const std::string par = "cd " + q(t.path()) + " && parallel -j 2 < " + q(jobs) + " > parallel.log 2>&1";
+  ASSERT_EQ(std::system(par.c_str()), 0) << readText(t / "parallel.log");
+  auto c = runCli("compare --collect " + q(out));
+  ASSERT_EQ(c.exitCode, 0) << c.output;
+  EXPECT_NE(c.output.find("| sequence | off | adaptive |"), std::string::npos) << c.output;
+  const json j = expectResultsAgree(out);
+  for (const auto& s : j["sequences"])
+    for (const char* cfg : {"off", "adaptive"}) EXPECT_EQ(s["cells"][cfg]["status"], "ok") << s.dump();
+  // everything finished: emitting again gives no job, and a local run runs nothing
+  auto again = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " + q(out) +
+                      " -- --max-frames 25");
+  ASSERT_EQ(again.exitCode, 0) << again.output;
+  EXPECT_NE(again.output.find("wrote 0 job lines"), std::string::npos) << again.output;
+  EXPECT_TRUE(readText(jobs).empty());
+}
