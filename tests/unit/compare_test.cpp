@@ -281,7 +281,7 @@ TEST(ComparePlan, ChecksEverythingBeforeWritingAnything) {
   bad.jobs = 0;
   EXPECT_EQ(errorOf([&] { planComparison(bad); }), "-j: must be at least 1 run at a time, got 0");
   bad = o;
-  bad.datasets.push_back(dir / "missing");
+  bad.datasets.insert(bad.datasets.begin(), dir / "missing");
   EXPECT_NE(errorOf([&] { planComparison(bad); }).find("--dataset: " + (dir / "missing").string()), std::string::npos);
   bad = o;
   bad.interpolator = "magic";
