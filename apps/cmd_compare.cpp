@@ -31,7 +31,7 @@ struct CompareArgs {
 };
 
 // The options compare sets itself on every run.
-const char* const kSetByCompare[] = {"--dataset", "--settings", "--out",  "--interp",
+const char* const kSetByCompare[] = {"--dataset",      "--settings",   "--out",  "--interp",
                                      "--interpolator", "--sequential", "--seed", "--quiet"};
 
 // The pass-through arguments must be ones `run` accepts: parsed (not run) by a `run` command of
@@ -41,7 +41,8 @@ void checkRunArgs(const std::vector<std::string>& args) {
     const std::string name = a.substr(0, a.find('='));
     for (const char* own : kSetByCompare)
       if (name == own)
-        throw Error("-- " + name + ": compare sets " + name + " on every run itself (use compare's own option)");
+        throw Error("-- " + name + ": compare sets " + name +
+                    " on every run itself (use compare's own option)");
   }
   CLI::App root;
   Commands cmds;
@@ -67,7 +68,8 @@ std::filesystem::path selfExecutable() {
 int printCollected(const ComparePlan& plan) {
   const CompareResults results = evaluatePlan(plan);
   const std::string table = writeResults(plan, results);
-  std::printf("%s\nwrote %s, results.csv, table.md\n", table.c_str(), (plan.out / "results.json").string().c_str());
+  std::printf("%s\nwrote %s, results.csv, table.md\n", table.c_str(),
+              (plan.out / "results.json").string().c_str());
   return allRunsSucceeded(results) ? 0 : kCompareSomeRunsFailed;
 }
 
@@ -92,6 +94,11 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   o.quiet = a.quiet;
   o.runArgs = a.runArgs;
   checkRunArgs(o.runArgs);
+  if (!a.emitJobs.empty()) {
+    const auto folder = std::filesystem::absolute(a.emitJobs).parent_path();
+    if (!std::filesystem::is_directory(folder))
+      throw Error("--emit-jobs: " + a.emitJobs + ": folder " + folder.string() + " not found");
+  }
   o.executable = selfExecutable();
   const ComparePlan plan = planComparison(o);  // every check; nothing written before
 
@@ -104,13 +111,13 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
     std::printf("wrote %zu job lines to %s (%zu of %zu runs already finished) and %s\n", pending.size(),
                 a.emitJobs.c_str(), plan.runs.size() - pending.size(), plan.runs.size(),
                 (plan.out / "compare.json").string().c_str());
-    std::printf("run them (e.g. parallel -j 2 < %s), then: interpslam compare --collect %s\n", a.emitJobs.c_str(),
-                plan.out.string().c_str());
+    std::printf("run them (e.g. parallel -j 2 < %s), then: interpslam compare --collect %s\n",
+                a.emitJobs.c_str(), plan.out.string().c_str());
     return 0;
   }
   if (!a.quiet)
-    std::fprintf(stderr, "interpslam compare: %zu runs (%zu finished before), %d at a time\n", plan.runs.size(),
-                 plan.runs.size() - pending.size(), o.jobs);
+    std::fprintf(stderr, "interpslam compare: %zu runs (%zu finished before), %d at a time\n",
+                 plan.runs.size(), plan.runs.size() - pending.size(), o.jobs);
   const PoolResult pool = runPending(pending, o.jobs, o.quiet);
   for (const auto& f : pool.failures) std::fprintf(stderr, "interpslam compare: run failed: %s\n", f.c_str());
   std::fflush(stderr);
@@ -124,7 +131,8 @@ void addCompareCommand(CLI::App& root, Commands& cmds) {
   auto* app = root.add_subcommand(
       "compare",
       "Run every interpolation configuration on every sequence and compare them (ATE, tracked %, resets, "
-      "synthesized frames, timing).\nArguments after -- go to every run, e.g. `-- --max-frames 200 --mode mono`. "
+      "synthesized frames, timing).\nArguments after -- go to every run, e.g. `-- --max-frames 200 --mode "
+      "mono`. "
       "Exit code 3: some run failed or is not done (its cell says so)");
   app->add_option("--dataset", a->datasets, "Dataset folder (repeat for more sequences)")->take_all();
   app->add_option("--configs", a->configs, "Interpolation policies, comma separated")->capture_default_str();
@@ -132,14 +140,18 @@ void addCompareCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--repeat", a->repeat, "Runs per cell: the table gives the median and the spread (min-max)")
       ->capture_default_str();
   app->add_option("-j,--jobs", a->jobs, "Runs at a time (child processes)")->capture_default_str();
-  app->add_flag("--threaded", a->threaded, "Runs with local mapping on its own thread (default: --sequential)");
+  app->add_flag("--threaded", a->threaded,
+                "Runs with local mapping on its own thread (default: --sequential)");
   app->add_option("--seed", a->seed, "RANSAC seed of the first repeat; repeat k uses SEED + k - 1")
       ->capture_default_str();
-  app->add_option("--settings", a->settings, "Settings YAML for the sequences without a settings.yaml of their own");
+  app->add_option("--settings", a->settings,
+                  "Settings YAML for the sequences without a settings.yaml of their own");
   app->add_option("--out", a->out, "Output folder: runs/, compare.json, results.json, results.csv, table.md");
-  app->add_option("--emit-jobs", a->emitJobs,
-                  "Write the unfinished runs as shell command lines to FILE (and OUT/compare.json) instead of running");
-  app->add_option("--collect", a->collect, "Build the results of the finished runs in OUT (after --emit-jobs)")
+  app->add_option(
+      "--emit-jobs", a->emitJobs,
+      "Write the unfinished runs as shell command lines to FILE (and OUT/compare.json) instead of running");
+  app->add_option("--collect", a->collect,
+                  "Build the results of the finished runs in OUT (after --emit-jobs)")
       ->type_name("OUT");
   app->add_flag("--quiet", a->quiet, "No progress line");
   app->add_option("run-args", a->runArgs, "After --: arguments for every `interpslam run`");

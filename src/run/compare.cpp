@@ -12,11 +12,10 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "eval/ate.hpp"
 #include "interpolation/interpolator.hpp"
@@ -160,7 +159,8 @@ std::vector<std::string> parseConfigList(const std::string& text) {
     try {
       parseInterpolationPolicy(name);
     } catch (const Error&) {
-      throw Error("--configs: unknown configuration '" + name + "' (expected off, paper, always or adaptive)");
+      throw Error("--configs: unknown configuration '" + name +
+                  "' (expected off, paper, always or adaptive)");
     }
     if (std::find(out.begin(), out.end(), name) != out.end())
       throw Error("--configs: '" + name + "' is given twice");
@@ -186,7 +186,8 @@ std::vector<std::string> sequenceNames(const std::vector<fs::path>& datasets) {
 
 ComparePlan planComparison(const CompareOptions& o) {
   if (o.out.empty()) throw Error("--out: give the output folder");
-  if (fs::exists(o.out) && !fs::is_directory(o.out)) throw Error("--out: " + o.out.string() + " is not a folder");
+  if (fs::exists(o.out) && !fs::is_directory(o.out))
+    throw Error("--out: " + o.out.string() + " is not a folder");
   if (o.datasets.empty()) throw Error("--dataset: give at least one dataset folder");
   if (o.configs.empty()) throw Error("--configs: give at least one configuration");
   for (const auto& c : o.configs) parseConfigList(c);  // each a known name
@@ -244,11 +245,20 @@ ComparePlan planComparison(const CompareOptions& o) {
         r.config = config;
         r.repeat = k;
         r.dir = plan.out / "runs" / s.name / (plan.repeat > 1 ? config + "-r" + std::to_string(k) : config);
-        r.argv = {absolutePath(o.executable).string(), "run", "--dataset", s.dataset.string(), "--settings",
-                  s.settings.string(), "--out", r.dir.string(), "--interp", config};
+        r.argv = {absolutePath(o.executable).string(),
+                  "run",
+                  "--dataset",
+                  s.dataset.string(),
+                  "--settings",
+                  s.settings.string(),
+                  "--out",
+                  r.dir.string(),
+                  "--interp",
+                  config};
         if (!o.interpolator.empty()) r.argv.insert(r.argv.end(), {"--interpolator", o.interpolator});
         if (!o.threaded) r.argv.push_back("--sequential");
-        r.argv.insert(r.argv.end(), {"--seed", std::to_string(o.seed + static_cast<std::uint64_t>(k - 1)), "--quiet"});
+        r.argv.insert(r.argv.end(),
+                      {"--seed", std::to_string(o.seed + static_cast<std::uint64_t>(k - 1)), "--quiet"});
         r.argv.insert(r.argv.end(), o.runArgs.begin(), o.runArgs.end());
         plan.runs.push_back(std::move(r));
       }
@@ -264,7 +274,8 @@ void writePlan(const ComparePlan& plan) {
                     {"settings", s.settings.string()},
                     {"ground_truth", s.groundTruth ? json(s.groundTruth->string()) : json(nullptr)},
                     {"ground_truth_format", s.groundTruth ? json(s.groundTruthFormat) : json(nullptr)},
-                    {"ground_truth_times", s.groundTruthTimes.empty() ? json(nullptr) : json(s.groundTruthTimes.string())}});
+                    {"ground_truth_times",
+                     s.groundTruthTimes.empty() ? json(nullptr) : json(s.groundTruthTimes.string())}});
   json runs = json::array();
   for (const auto& r : plan.runs)
     runs.push_back({{"sequence", plan.sequences.at(r.sequence).name},
@@ -286,7 +297,8 @@ void writePlan(const ComparePlan& plan) {
 ComparePlan readPlan(const fs::path& out) {
   const fs::path file = absolutePath(out) / "compare.json";
   if (!fs::is_regular_file(file))
-    throw Error(file.string(), "not found (write it with `interpslam compare ... --emit-jobs FILE --out OUT`)");
+    throw Error(file.string(),
+                "not found (write it with `interpslam compare ... --emit-jobs FILE --out OUT`)");
   ComparePlan plan;
   try {
     const json j = json::parse(readWhole(file));
@@ -304,7 +316,8 @@ ComparePlan readPlan(const fs::path& out) {
         c.groundTruth = fs::path(s.at("ground_truth").get<std::string>());
         c.groundTruthFormat = s.at("ground_truth_format").get<std::string>();
       }
-      if (!s.at("ground_truth_times").is_null()) c.groundTruthTimes = s.at("ground_truth_times").get<std::string>();
+      if (!s.at("ground_truth_times").is_null())
+        c.groundTruthTimes = s.at("ground_truth_times").get<std::string>();
       index[c.name] = plan.sequences.size();
       plan.sequences.push_back(std::move(c));
     }
@@ -328,8 +341,9 @@ ComparePlan readPlan(const fs::path& out) {
 // --------------------------------------------------------------------------------- running
 
 std::string shellQuote(const std::string& w) {
-  if (!w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./:,@%") ==
-                        std::string::npos)
+  if (!w.empty() &&
+      w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./:,@%") ==
+          std::string::npos)
     return w;
   std::string out = "'";
   for (char c : w) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -348,7 +362,8 @@ bool runFinished(const CompareRun& run) {
   if (readWhole(command) != commandText(run)) return false;
   try {
     const json j = json::parse(readWhole(stats));
-    return j.contains("frames") && j.contains("tracked") && (!j.contains("interrupted") || j["interrupted"].is_null());
+    return j.contains("frames") && j.contains("tracked") &&
+           (!j.contains("interrupted") || j["interrupted"].is_null());
   } catch (const json::exception&) {
     return false;
   }
@@ -385,7 +400,8 @@ PoolResult runPending(const std::vector<const CompareRun*>& runs, int jobs, bool
     ++result.ran;
     if (code != 0) {
       ++result.failed;
-      result.failures.push_back(run.dir.string() + ": " + how + " (see " + (run.dir / "run.log").string() + ")");
+      result.failures.push_back(run.dir.string() + ": " + how + " (see " + (run.dir / "run.log").string() +
+                                ")");
     }
   };
   while (next < runs.size() || !active.empty()) {
@@ -404,8 +420,8 @@ PoolResult runPending(const std::vector<const CompareRun*>& runs, int jobs, bool
       const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
       posix_spawn_file_actions_destroy(&fa);
       if (rc != 0) {
-        writeFileAtomic(run.dir / "run.log", "interpslam compare: cannot start " + run.argv[0] + ": " +
-                                                 std::strerror(rc) + "\n");
+        writeFileAtomic(run.dir / "run.log",
+                        "interpslam compare: cannot start " + run.argv[0] + ": " + std::strerror(rc) + "\n");
         finish(run, 127, "could not start");
         continue;
       }
@@ -451,11 +467,16 @@ Spread spreadOf(std::vector<double> v) {
 
 const char* runStatusName(RunStatus status) {
   switch (status) {
-    case RunStatus::Ok: return "ok";
-    case RunStatus::Lost: return "lost";
-    case RunStatus::NoGroundTruth: return "no_ground_truth";
-    case RunStatus::Failed: return "failed";
-    case RunStatus::Missing: return "not_run";
+    case RunStatus::Ok:
+      return "ok";
+    case RunStatus::Lost:
+      return "lost";
+    case RunStatus::NoGroundTruth:
+      return "no_ground_truth";
+    case RunStatus::Failed:
+      return "failed";
+    case RunStatus::Missing:
+      return "not_run";
   }
   return "?";
 }
@@ -488,7 +509,8 @@ RunOutcome evaluateRunWith(const Trajectory* gt, const CompareRun& run) {
     r.frames = j.at("frames").get<std::size_t>();
     r.tracked = j.at("tracked").get<std::size_t>();
     r.resets = j.value("resets", std::size_t{0});
-    if (j.contains("interpolation")) r.synthesized = j["interpolation"].value("synthesized_frames", std::size_t{0});
+    if (j.contains("interpolation"))
+      r.synthesized = j["interpolation"].value("synthesized_frames", std::size_t{0});
     if (j.contains("tracking_ms")) r.trackingMsPerFrame = j["tracking_ms"].value("mean", 0.0);
   } catch (const json::exception& e) {
     r.status = RunStatus::Failed;
@@ -569,7 +591,8 @@ std::string formatAteCell(const CompareCell& cell, bool hasGroundTruth, int repe
   if (const auto ate = cellAte(cell)) {
     std::string s = fixed(ate->median, 4);
     if (repeat > 1) s += " (" + fixed(ate->min, 4) + "-" + fixed(ate->max, 4) + ")";
-    if (ate->count < cell.runs.size()) s += " [" + std::to_string(ate->count) + "/" + std::to_string(cell.runs.size()) + "]";
+    if (ate->count < cell.runs.size())
+      s += " [" + std::to_string(ate->count) + "/" + std::to_string(cell.runs.size()) + "]";
     return s;
   }
   const std::string status = cellStatus(cell, hasGroundTruth);

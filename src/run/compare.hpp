@@ -37,7 +37,7 @@ inline constexpr int kCompareSomeRunsFailed = 3;
 struct CompareOptions {
   std::vector<std::filesystem::path> datasets;
   std::vector<std::string> configs = {"off", "paper", "always", "adaptive"};
-  std::string interpolator;          // "" : run's default (settings, else flow)
+  std::string interpolator;  // "" : run's default (settings, else flow)
   int repeat = 1;
   int jobs = 1;
   bool threaded = false;             // runs without --sequential
@@ -57,14 +57,14 @@ struct CompareSequence {
   std::string name;  // the dataset folder's basename, "-2", "-3" ... appended to repeated names
   std::filesystem::path dataset, settings;
   std::optional<std::filesystem::path> groundTruth;
-  std::string groundTruthFormat;             // tum | kitti | euroc
-  std::filesystem::path groundTruthTimes;    // kitti: times.txt
+  std::string groundTruthFormat;           // tum | kitti | euroc
+  std::filesystem::path groundTruthTimes;  // kitti: times.txt
 };
 
 struct CompareRun {
   std::size_t sequence = 0;  // index into ComparePlan::sequences
   std::string config;
-  int repeat = 1;            // 1-based
+  int repeat = 1;  // 1-based
   std::filesystem::path dir;
   std::vector<std::string> argv;  // the command: executable, "run", ...
 };
@@ -129,7 +129,7 @@ struct RunOutcome {
   double trackingMsPerFrame = 0;
   std::optional<double> ateRmse;  // Ok only
   std::size_t atePairs = 0;
-  std::string note;               // why Lost / Failed / Missing, in words
+  std::string note;  // why Lost / Failed / Missing, in words
 };
 
 struct CompareCell {

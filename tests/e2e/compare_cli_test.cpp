@@ -3,9 +3,8 @@
 // failed run as a cell, bad input as one error line, and --emit-jobs + GNU parallel + --collect.
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "test_support.hpp"
@@ -105,7 +104,8 @@ class CompareCli : public ::testing::Test {
     dir_ = new TempDir("comparecli");
     auto a = runCli("synth slow-pan --out " + q(panA()) + " --frames 30 --size 320x240 --quiet");
     ASSERT_EQ(a.exitCode, 0) << a.output;
-    auto b = runCli("synth slow-pan --out " + q(panB()) + " --frames 30 --size 320x240 --seed 2 --start 100 --quiet");
+    auto b = runCli("synth slow-pan --out " + q(panB()) +
+                    " --frames 30 --size 320x240 --seed 2 --start 100 --quiet");
     ASSERT_EQ(b.exitCode, 0) << b.output;
   }
   static void TearDownTestSuite() {
@@ -129,7 +129,8 @@ TEST_F(CompareCli, RunsEveryConfigOnEverySequenceThenResumes) {
   auto r = runCli(cmd);
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_NE(r.output.find("| sequence | off | adaptive |"), std::string::npos) << r.output;
-  for (const char* f : {"compare.json", "results.json", "results.csv", "table.md"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  for (const char* f : {"compare.json", "results.json", "results.csv", "table.md"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
   const json j = expectResultsAgree(out);
   ASSERT_EQ(j["sequences"].size(), 2u);
   EXPECT_EQ(j["sequences"][0]["name"], "pan-a");
@@ -149,7 +150,8 @@ TEST_F(CompareCli, RunsEveryConfigOnEverySequenceThenResumes) {
       const fs::path gt = (s["name"] == "pan-a" ? panA() : panB()) / "groundtruth.txt";
       auto e = runCli("eval " + q(gt) + " " + q(run / "trajectory.txt") + " --json");
       ASSERT_EQ(e.exitCode, 0) << e.output;
-      EXPECT_NEAR(json::parse(e.output)["rmse"].get<double>(), cell["ate_rmse"]["median"].get<double>(), 1e-9);
+      EXPECT_NEAR(json::parse(e.output)["rmse"].get<double>(), cell["ate_rmse"]["median"].get<double>(),
+                  1e-9);
       EXPECT_LT(cell["ate_rmse"]["median"].get<double>(), 0.05);
     }
   // the best of each row in bold
@@ -165,13 +167,15 @@ TEST_F(CompareCli, RunsEveryConfigOnEverySequenceThenResumes) {
   EXPECT_EQ(readText(out / "results.json"), before);
   // one run's result gone: only that one runs again
   fs::remove(out / "runs" / "pan-b" / "adaptive" / "stats.json");
-  auto third = runCli("compare " + datasets() + " --configs off,adaptive --out " + q(out) + " -- --max-frames 25");
+  auto third =
+      runCli("compare " + datasets() + " --configs off,adaptive --out " + q(out) + " -- --max-frames 25");
   ASSERT_EQ(third.exitCode, 0) << third.output;
   EXPECT_NE(third.output.find("4 runs (3 finished before)"), std::string::npos) << third.output;
   EXPECT_EQ(fs::last_write_time(out / "runs" / "pan-a" / "off" / "stats.json"), stamp);
   EXPECT_TRUE(fs::exists(out / "runs" / "pan-b" / "adaptive" / "stats.json"));
   // another run argument is another command: every run runs again
-  auto changed = runCli("compare --dataset " + q(panA()) + " --configs off --out " + q(out) + " -- --max-frames 20");
+  auto changed =
+      runCli("compare --dataset " + q(panA()) + " --configs off --out " + q(out) + " -- --max-frames 20");
   ASSERT_EQ(changed.exitCode, 0) << changed.output;
   EXPECT_NE(changed.output.find("1 runs (0 finished before)"), std::string::npos) << changed.output;
   EXPECT_EQ(json::parse(readText(out / "runs" / "pan-a" / "off" / "stats.json"))["frames"], 20);
@@ -188,10 +192,11 @@ TEST_F(CompareCli, AFailedRunIsACellAndTheComparisonGoesOn) {
   fs::copy(panA(), t / "nogt", fs::copy_options::recursive);
   fs::remove(t / "nogt" / "groundtruth.txt");
   const fs::path out = t / "out";
-  auto r = runCli("compare --dataset " + q(panA()) + " --dataset " + q(t / "broken") + " --dataset " + q(t / "nogt") +
-                  " --configs off --quiet --out " + q(out));
+  auto r = runCli("compare --dataset " + q(panA()) + " --dataset " + q(t / "broken") + " --dataset " +
+                  q(t / "nogt") + " --configs off --quiet --out " + q(out));
   EXPECT_EQ(r.exitCode, 3) << r.output;  // documented: some run failed
-  EXPECT_NE(r.output.find("run failed: " + (out / "runs" / "broken" / "off").string() + ": exit 2"), std::string::npos)
+  EXPECT_NE(r.output.find("run failed: " + (out / "runs" / "broken" / "off").string() + ": exit 2"),
+            std::string::npos)
       << r.output;
   const json j = expectResultsAgree(out);
   EXPECT_EQ(j["sequences"][0]["cells"]["off"]["status"], "ok");
@@ -201,7 +206,8 @@ TEST_F(CompareCli, AFailedRunIsACellAndTheComparisonGoesOn) {
   EXPECT_EQ(j["sequences"][2]["cells"]["off"]["status"], "no_ground_truth");
   EXPECT_EQ(j["sequences"][2]["cells"]["off"]["text"], "tracked 100%");
   EXPECT_FALSE(j["sequences"][2]["ground_truth"].get<bool>());
-  EXPECT_NE(readText(out / "runs" / "broken" / "off" / "run.log").find("cannot read image"), std::string::npos);
+  EXPECT_NE(readText(out / "runs" / "broken" / "off" / "run.log").find("cannot read image"),
+            std::string::npos);
   const std::string table = readText(out / "table.md");
   EXPECT_NE(table.find("| broken | failed (exit 2) |"), std::string::npos) << table;
   EXPECT_NE(table.find("No ground truth for nogt"), std::string::npos) << table;
@@ -216,30 +222,37 @@ TEST_F(CompareCli, BadInputIsOneErrorLineAndWritesNothing) {
   const std::string o = " --out " + q(out);
   expectOneLineError(runCli("compare " + datasets() + " --configs off,turbo" + o),
                      "--configs: unknown configuration 'turbo'");
-  expectOneLineError(runCli("compare --dataset " + q(t / "missing") + o), "--dataset: " + (t / "missing").string());
-  expectOneLineError(runCli("compare " + datasets() + " --repeat 0" + o), "--repeat: must be at least 1, got 0");
+  expectOneLineError(runCli("compare --dataset " + q(t / "missing") + o),
+                     "--dataset: " + (t / "missing").string());
+  expectOneLineError(runCli("compare " + datasets() + " --repeat 0" + o),
+                     "--repeat: must be at least 1, got 0");
   expectOneLineError(runCli("compare " + datasets() + " -j 0" + o), "-j: must be at least 1");
   expectOneLineError(runCli("compare " + datasets() + " --bogus" + o), "--bogus");
-  expectOneLineError(runCli("compare " + datasets() + " --interpolator magic" + o), "--interpolator: 'magic'");
+  expectOneLineError(runCli("compare " + datasets() + " --interpolator magic" + o),
+                     "--interpolator: 'magic'");
   expectOneLineError(runCli("compare " + datasets() + " --dataset " + q(t / "nosettings") + o),
                      "sequence 'nosettings' (" + (t / "nosettings").string() +
                          "): no settings.yaml in the dataset folder and no --settings FILE");
-  expectOneLineError(runCli("compare " + datasets() + o + " -- --no-such-run-option"), "--no-such-run-option");
+  expectOneLineError(runCli("compare " + datasets() + o + " -- --no-such-run-option"),
+                     "--no-such-run-option");
   expectOneLineError(runCli("compare " + datasets() + o + " -- --out /tmp/x"), "compare sets --out");
   expectOneLineError(runCli("compare " + datasets()), "--out");
   expectOneLineError(runCli("compare --collect " + q(t / "nothing")), "compare.json: not found");
+  expectOneLineError(runCli("compare " + datasets() + o + " --emit-jobs " + q(t / "no" / "jobs.txt")),
+                     "--emit-jobs: ");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(t / "nosettings" / "settings.yaml"));
 }
 
 TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
   if (std::system("command -v parallel > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "GNU parallel is not on PATH (scripts/install-deps.sh installs it): the emit-jobs + parallel "
-                    "+ collect path is not tested";
+    GTEST_SKIP()
+        << "GNU parallel is not on PATH (scripts/install-deps.sh installs it): the emit-jobs + parallel "
+           "+ collect path is not tested";
   TempDir t("compare-jobs");
   const fs::path out = t / "out", jobs = t / "jobs.txt";
-  auto e = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " + q(out) +
-                  " -- --max-frames 25");
+  auto e = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " +
+                  q(out) + " -- --max-frames 25");
   ASSERT_EQ(e.exitCode, 0) << e.output;
   EXPECT_NE(e.output.find("wrote 4 job lines"), std::string::npos) << e.output;
   EXPECT_TRUE(fs::exists(out / "compare.json"));
@@ -265,9 +278,29 @@ TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
   for (const auto& s : j["sequences"])
     for (const char* cfg : {"off", "adaptive"}) EXPECT_EQ(s["cells"][cfg]["status"], "ok") << s.dump();
   // everything finished: emitting again gives no job, and a local run runs nothing
-  auto again = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " + q(out) +
-                      " -- --max-frames 25");
+  auto again = runCli("compare " + datasets() + " --configs off,adaptive --emit-jobs " + q(jobs) + " --out " +
+                      q(out) + " -- --max-frames 25");
   ASSERT_EQ(again.exitCode, 0) << again.output;
   EXPECT_NE(again.output.find("wrote 0 job lines"), std::string::npos) << again.output;
   EXPECT_TRUE(readText(jobs).empty());
+}
+
+TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
+  TempDir t("compare-repeat");
+  const fs::path out = t / "out";
+  auto r = runCli("compare --dataset " + q(panA()) + " --configs off --repeat 2 --seed 7 --quiet --out " + q(out) +
+                  " -- --max-frames 20");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const json j = expectResultsAgree(out);
+  const json& cell = j["sequences"][0]["cells"]["off"];
+  ASSERT_EQ(cell["runs"].size(), 2u);
+  EXPECT_EQ(cell["ate_rmse"]["count"], 2);
+  const double a = cell["runs"][0]["ate_rmse"].get<double>(), b = cell["runs"][1]["ate_rmse"].get<double>();
+  EXPECT_DOUBLE_EQ(cell["ate_rmse"]["median"].get<double>(), 0.5 * (a + b));
+  EXPECT_DOUBLE_EQ(cell["ate_rmse"]["min"].get<double>(), std::min(a, b));
+  EXPECT_NE(cell["text"].get<std::string>().find(" ("), std::string::npos) << cell.dump();
+  for (int k = 1; k <= 2; ++k) {
+    const json stats = json::parse(readText(out / "runs" / "pan-a" / ("off-r" + std::to_string(k)) / "stats.json"));
+    EXPECT_EQ(stats["seed"], 6 + k) << "repeat k runs with seed + k - 1";
+  }
 }

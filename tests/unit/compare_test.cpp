@@ -1,11 +1,12 @@
 // The pure parts of `interpslam compare` (src/run/compare.hpp): configuration lists, medians and
 // spreads, the table with its bold best and `-`, the CSV, shell quoting, resume detection, the
 // plan's checks and its file.
+#include "run/compare.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "run/compare.hpp"
 #include "test_support.hpp"
 
 using namespace interpslam;
@@ -39,14 +40,18 @@ RunOutcome failed(int code) {
   r.exitCode = code;
   return r;
 }
-CompareCell cell(const std::string& config, std::vector<RunOutcome> runs) { return {config, std::move(runs)}; }
+CompareCell cell(const std::string& config, std::vector<RunOutcome> runs) {
+  return {config, std::move(runs)};
+}
 
 // Two sequences, three configs: row a has a best (adaptive) and a lost cell, row b a failed one.
 CompareResults sample() {
   CompareResults r;
   r.configs = {"off", "paper", "adaptive"};
-  r.rows.push_back({"a", true, {cell("off", {lost()}), cell("paper", {ok(0.0456)}), cell("adaptive", {ok(0.0123)})}});
-  r.rows.push_back({"b", true, {cell("off", {ok(0.2)}), cell("paper", {failed(2)}), cell("adaptive", {ok(0.3)})}});
+  r.rows.push_back(
+      {"a", true, {cell("off", {lost()}), cell("paper", {ok(0.0456)}), cell("adaptive", {ok(0.0123)})}});
+  r.rows.push_back(
+      {"b", true, {cell("off", {ok(0.2)}), cell("paper", {failed(2)}), cell("adaptive", {ok(0.3)})}});
   return r;
 }
 
@@ -72,8 +77,8 @@ CompareRun runIn(const fs::path& dir) {
   CompareRun r;
   r.config = "off";
   r.dir = dir;
-  r.argv = {"/bin/interpslam", "run", "--dataset", "/d", "--settings", "/d/settings.yaml", "--out", dir.string(),
-            "--interp", "off"};
+  r.argv = {"/bin/interpslam",  "run",   "--dataset",  "/d",       "--settings",
+            "/d/settings.yaml", "--out", dir.string(), "--interp", "off"};
   return r;
 }
 
@@ -204,9 +209,10 @@ TEST(CompareShell, QuotesWhatTheShellWouldSplit) {
   EXPECT_EQ(shellQuote(""), "''");
   EXPECT_EQ(shellQuote("$HOME"), "'$HOME'");
   CompareRun r = runIn("/o/runs/s p/off");
-  EXPECT_EQ(jobLine(r),
-            "/bin/interpslam run --dataset /d --settings /d/settings.yaml --out '/o/runs/s p/off' --interp off > "
-            "'/o/runs/s p/off/run.log' 2>&1");
+  EXPECT_EQ(
+      jobLine(r),
+      "/bin/interpslam run --dataset /d --settings /d/settings.yaml --out '/o/runs/s p/off' --interp off > "
+      "'/o/runs/s p/off/run.log' 2>&1");
 }
 
 TEST(CompareResume, FinishedOnlyWithStatsOfAnUninterruptedRunOfTheSameCommand) {
@@ -282,7 +288,8 @@ TEST(ComparePlan, ChecksEverythingBeforeWritingAnything) {
   EXPECT_EQ(errorOf([&] { planComparison(bad); }), "-j: must be at least 1 run at a time, got 0");
   bad = o;
   bad.datasets.insert(bad.datasets.begin(), dir / "missing");
-  EXPECT_NE(errorOf([&] { planComparison(bad); }).find("--dataset: " + (dir / "missing").string()), std::string::npos);
+  EXPECT_NE(errorOf([&] { planComparison(bad); }).find("--dataset: " + (dir / "missing").string()),
+            std::string::npos);
   bad = o;
   bad.interpolator = "magic";
   EXPECT_NE(errorOf([&] { planComparison(bad); }).find("--interpolator: 'magic'"), std::string::npos);
