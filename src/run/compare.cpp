@@ -96,17 +96,18 @@ std::string cellStatus(const CompareCell& c, bool hasGroundTruth) {
 
 struct CellStats {
   std::size_t finished = 0;
-  Spread trackedPct, resets, synthesized, trackingMs;
+  Spread trackedPct, resets, synthesized, trackingMs, interpolationMs;
 };
 
 CellStats cellStats(const CompareCell& c) {
-  std::vector<double> pct, resets, synth, ms;
+  std::vector<double> pct, resets, synth, ms, interp;
   for (const auto& r : c.runs) {
     if (!finishedRun(r)) continue;
     pct.push_back(r.frames ? 100.0 * r.tracked / r.frames : 0.0);
     resets.push_back(static_cast<double>(r.resets));
     synth.push_back(static_cast<double>(r.synthesized));
     ms.push_back(r.trackingMsPerFrame);
+    interp.push_back(r.interpolationMsPerFrame);
   }
   CellStats s;
   s.finished = pct.size();
@@ -114,6 +115,7 @@ CellStats cellStats(const CompareCell& c) {
   s.resets = spreadOf(resets);
   s.synthesized = spreadOf(synth);
   s.trackingMs = spreadOf(ms);
+  s.interpolationMs = spreadOf(interp);
   return s;
 }
 
@@ -512,6 +514,9 @@ RunOutcome evaluateRunWith(const Trajectory* gt, const CompareRun& run) {
     if (j.contains("interpolation"))
       r.synthesized = j["interpolation"].value("synthesized_frames", std::size_t{0});
     if (j.contains("tracking_ms")) r.trackingMsPerFrame = j["tracking_ms"].value("mean", 0.0);
+    // the time spent synthesizing frames (all attempts) over the real frames
+    if (j.contains("interpolation") && r.frames > 0)
+      r.interpolationMsPerFrame = j["interpolation"].value("total_ms", 0.0) / static_cast<double>(r.frames);
   } catch (const json::exception& e) {
     r.status = RunStatus::Failed;
     r.note = (run.dir / "stats.json").string() + ": " + e.what();
@@ -641,27 +646,31 @@ std::string formatTableMarkdown(const CompareResults& res) {
     for (std::size_t i = 0; i < noGt.size(); ++i) os << (i ? ", " : "") << markdownEscape(noGt[i]);
     os << ": tracked % only.";
   }
-  os << "\n\n## Tracking\n\n| sequence | config | tracked | resets | synthesized | tracking ms/frame |\n"
-        "|---|---|---:|---:|---:|---:|\n";
+  os << "\n\n## Tracking\n\n| sequence | config | tracked | resets | synthesized | tracking ms/frame | "
+        "interpolation ms/frame |\n|---|---|---:|---:|---:|---:|---:|\n";
   for (const auto& row : res.rows)
     for (const auto& cell : row.cells) {
       const CellStats s = cellStats(cell);
       os << "| " << markdownEscape(row.sequence) << " | " << cell.config << " |";
       if (s.finished == 0) {
-        os << " " << formatAteCell(cell, row.hasGroundTruth, res.repeat) << " | | | |\n";
+        os << " " << formatAteCell(cell, row.hasGroundTruth, res.repeat) << " | | | | |\n";
         continue;
       }
       os << " " << fixed(s.trackedPct.median, 1) << "% | " << countText(s.resets.median) << " | "
-         << countText(s.synthesized.median) << " | " << fixed(s.trackingMs.median, 1) << " |\n";
+         << countText(s.synthesized.median) << " | " << fixed(s.trackingMs.median, 1) << " | "
+         << fixed(s.interpolationMs.median, 1) << " |\n";
     }
-  if (res.repeat > 1) os << "\nMedians over the repeats that finished.\n";
+  os << "\nTracking ms/frame: the mean time of tracking a real frame; interpolation ms/frame: the time spent "
+        "synthesizing frames (all attempts) over the real frames.";
+  if (res.repeat > 1) os << " Medians over the repeats that finished.";
+  os << "\n";
   return os.str();
 }
 
 std::string resultsCsv(const CompareResults& res) {
   std::ostringstream os;
   os << "sequence,config,status,runs,usable,ate_rmse_median,ate_rmse_min,ate_rmse_max,tracked_pct,resets,"
-        "synthesized,tracking_ms_per_frame,cell\n";
+        "synthesized,tracking_ms_per_frame,interpolation_ms_per_frame,cell\n";
   for (const auto& row : res.rows)
     for (const auto& cell : row.cells) {
       const auto ate = cellAte(cell);
@@ -676,6 +685,7 @@ std::string resultsCsv(const CompareResults& res) {
          << csvNumber(any ? std::optional(s.resets.median) : std::nullopt, 1) << ","
          << csvNumber(any ? std::optional(s.synthesized.median) : std::nullopt, 1) << ","
          << csvNumber(any ? std::optional(s.trackingMs.median) : std::nullopt, 3) << ","
+         << csvNumber(any ? std::optional(s.interpolationMs.median) : std::nullopt, 3) << ","
          << csvField(formatAteCell(cell, row.hasGroundTruth, res.repeat)) << "\n";
     }
   return os.str();
@@ -700,6 +710,7 @@ std::string resultsJson(const CompareResults& res) {
                         {"resets", r.resets},
                         {"synthesized", r.synthesized},
                         {"tracking_ms_per_frame", r.trackingMsPerFrame},
+                        {"interpolation_ms_per_frame", r.interpolationMsPerFrame},
                         {"ate_rmse", r.ateRmse ? json(*r.ateRmse) : json(nullptr)},
                         {"ate_pairs", r.atePairs},
                         {"note", r.note}});
@@ -712,6 +723,7 @@ std::string resultsJson(const CompareResults& res) {
                             {"resets", any ? spreadJson(s.resets) : json(nullptr)},
                             {"synthesized", any ? spreadJson(s.synthesized) : json(nullptr)},
                             {"tracking_ms_per_frame", any ? spreadJson(s.trackingMs) : json(nullptr)},
+                            {"interpolation_ms_per_frame", any ? spreadJson(s.interpolationMs) : json(nullptr)},
                             {"runs", runs}};
     }
     seqs.push_back({{"name", row.sequence}, {"ground_truth", row.hasGroundTruth}, {"cells", cells}});

@@ -17,7 +17,8 @@
 // Sim3 alignment for monocular runs, SE3 for RGB-D, as `eval`), the median over --repeat runs
 // with the spread (min-max); `-` where tracking was lost for good (fewer than kMinTrackedFraction
 // of the frames tracked, or no trajectory pose matched to the ground truth); the best value of a
-// row in bold. A second table gives tracked %, resets, synthesized frames and tracking ms/frame.
+// row in bold. A second table gives tracked %, resets, synthesized frames, tracking ms/frame
+// and interpolation ms/frame.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -126,7 +127,8 @@ struct RunOutcome {
   std::optional<int> exitCode;  // Failed: the exit code when it is known
   std::string mode;             // mono | rgbd
   std::size_t frames = 0, tracked = 0, resets = 0, synthesized = 0;
-  double trackingMsPerFrame = 0;
+  double trackingMsPerFrame = 0;       // stats.json tracking_ms mean (a real frame)
+  double interpolationMsPerFrame = 0;  // interpolation total_ms (synthesizing, all attempts) / frames
   std::optional<double> ateRmse;  // Ok only
   std::size_t atePairs = 0;
   std::string note;  // why Lost / Failed / Missing, in words

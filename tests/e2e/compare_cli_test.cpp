@@ -70,7 +70,7 @@ json expectResultsAgree(const fs::path& out) {
       EXPECT_EQ(f.at(0), name);
       EXPECT_EQ(f.at(1), c);
       EXPECT_EQ(f.at(2), cell["status"]);
-      EXPECT_EQ(f.at(12), cell["text"]);
+      EXPECT_EQ(f.at(13), cell["text"]);
       if (cell["ate_rmse"].is_null()) {
         EXPECT_EQ(f.at(5), "");
       } else {

@@ -24,6 +24,7 @@ RunOutcome ok(double rmse, std::size_t tracked = 40, std::size_t frames = 40) {
   r.resets = 1;
   r.synthesized = 12;
   r.trackingMsPerFrame = 20.5;
+  r.interpolationMsPerFrame = 4.25;
   r.ateRmse = rmse;
   r.atePairs = tracked;
   return r;
@@ -129,9 +130,9 @@ TEST(CompareTable, BoldBestDashForLostAndFailedCells) {
   EXPECT_EQ(lineStarting(t, "| b |"), "| b | **0.2000** | failed (exit 2) | 0.3000 |") << t;
   EXPECT_NE(t.find("fewer than 50% of the frames tracked"), std::string::npos) << t;
   // the tracking table: one row a sequence and configuration
-  EXPECT_EQ(lineStarting(t, "| a | adaptive |"), "| a | adaptive | 100.0% | 1 | 12 | 20.5 |") << t;
-  EXPECT_EQ(lineStarting(t, "| a | off |"), "| a | off | 25.0% | 1 | 12 | 20.5 |") << t;
-  EXPECT_EQ(lineStarting(t, "| b | paper |"), "| b | paper | failed (exit 2) | | | |") << t;
+  EXPECT_EQ(lineStarting(t, "| a | adaptive |"), "| a | adaptive | 100.0% | 1 | 12 | 20.5 | 4.2 |") << t;
+  EXPECT_EQ(lineStarting(t, "| a | off |"), "| a | off | 25.0% | 1 | 12 | 20.5 | 4.2 |") << t;
+  EXPECT_EQ(lineStarting(t, "| b | paper |"), "| b | paper | failed (exit 2) | | | | |") << t;
 }
 
 TEST(CompareTable, TiesAreAllBoldAndNoValueNoBold) {
@@ -179,10 +180,10 @@ TEST(CompareCsv, OneRowPerCellAgreeingWithTheTable) {
   ASSERT_EQ(l.size(), 7u) << csv;
   EXPECT_EQ(l[0],
             "sequence,config,status,runs,usable,ate_rmse_median,ate_rmse_min,ate_rmse_max,tracked_pct,resets,"
-            "synthesized,tracking_ms_per_frame,cell");
-  EXPECT_EQ(l[1], "a,off,lost,1,0,,,,25.00,1.0,12.0,20.500,-");
-  EXPECT_EQ(l[3], "a,adaptive,ok,1,1,0.012300,0.012300,0.012300,100.00,1.0,12.0,20.500,0.0123");
-  EXPECT_EQ(l[5], "b,paper,failed,1,0,,,,,,,,failed (exit 2)");
+            "synthesized,tracking_ms_per_frame,interpolation_ms_per_frame,cell");
+  EXPECT_EQ(l[1], "a,off,lost,1,0,,,,25.00,1.0,12.0,20.500,4.250,-");
+  EXPECT_EQ(l[3], "a,adaptive,ok,1,1,0.012300,0.012300,0.012300,100.00,1.0,12.0,20.500,4.250,0.0123");
+  EXPECT_EQ(l[5], "b,paper,failed,1,0,,,,,,,,,failed (exit 2)");
   CompareResults q;
   q.configs = {"off"};
   q.rows.push_back({"x,\"y\"", true, {cell("off", {ok(0.1)})}});
