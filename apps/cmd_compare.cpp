@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "run/compare.hpp"
 #include "util/atomic_file.hpp"
+#include "util/interrupt.hpp"
 
 namespace interpslam::cli {
 
@@ -118,10 +119,20 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   if (!a.quiet)
     std::fprintf(stderr, "interpslam compare: %zu runs (%zu finished before), %d at a time\n",
                  plan.runs.size(), plan.runs.size() - pending.size(), o.jobs);
+  InterruptGuard interrupt;  // SIGINT / SIGTERM: the runs stop, the results so far are written
+  armInterrupts();
   const PoolResult pool = runPending(pending, o.jobs, o.quiet);
   for (const auto& f : pool.failures) std::fprintf(stderr, "interpslam compare: run failed: %s\n", f.c_str());
   std::fflush(stderr);
-  return printCollected(plan);
+  const int code = printCollected(plan);
+  if (pool.interruptedBy) {
+    std::fflush(stdout);
+    std::fprintf(stderr,
+                 "interpslam compare: interrupted by %s; wrote the results so far (the same command resumes)\n",
+                 interruptSignalName(pool.interruptedBy));
+    return 128 + pool.interruptedBy;
+  }
+  return code;
 }
 
 }  // namespace

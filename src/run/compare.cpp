@@ -1,6 +1,7 @@
 #include "run/compare.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +25,7 @@
 #include "io/trajectory.hpp"
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
+#include "util/interrupt.hpp"
 #include "util/progress.hpp"
 
 extern char** environ;
@@ -74,6 +76,9 @@ bool finishedRun(const RunOutcome& r) {
 
 std::string failureText(const RunOutcome& r) {
   if (!r.exitCode) return "failed (no result)";
+  // 128 + N: stopped by signal N (by the shell's convention, as `run` exits after SIGINT / SIGTERM)
+  if (*r.exitCode == 128 + SIGINT) return "interrupted (SIGINT)";
+  if (*r.exitCode == 128 + SIGTERM) return "interrupted (SIGTERM)";
   if (*r.exitCode >= 128) return "failed (signal " + std::to_string(*r.exitCode - 128) + ")";
   return "failed (exit " + std::to_string(*r.exitCode) + ")";
 }
@@ -407,6 +412,13 @@ PoolResult runPending(const std::vector<const CompareRun*>& runs, int jobs, bool
     }
   };
   while (next < runs.size() || !active.empty()) {
+    if (const int sig = interruptSignal(); sig && !result.interruptedBy) {
+      // stop: no new run; the running ones get SIGTERM (a Ctrl-C on the terminal reached them too:
+      // a second SIGINT would kill them at once, while their SIGTERM handler is still unused)
+      result.interruptedBy = sig;
+      next = runs.size();
+      for (const auto& a : active) ::kill(a.pid, SIGTERM);
+    }
     while (next < runs.size() && static_cast<int>(active.size()) < jobs) {
       const CompareRun& run = *runs[next++];
       std::vector<char*> argv;

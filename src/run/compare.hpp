@@ -104,10 +104,14 @@ std::vector<const CompareRun*> prepareRuns(const ComparePlan& plan);
 
 struct PoolResult {
   std::size_t ran = 0, failed = 0;
+  int interruptedBy = 0;  // the signal that stopped the pool (util/interrupt), 0: none
   std::vector<std::string> failures;  // "seq/config: exit 2 (see .../run.log)"
 };
 // Runs the given runs as child processes, `jobs` at a time, each with stdout and stderr into its
 // run.log; a run's exit code goes to exit_code.txt in its folder. One progress line on stderr.
+// With an armed InterruptGuard (util/interrupt.hpp), SIGINT / SIGTERM stops it: no new run starts,
+// the running ones get SIGTERM (they stop between frames; interrupted runs are not finished and
+// run again next time) and it returns once they have ended.
 PoolResult runPending(const std::vector<const CompareRun*>& runs, int jobs, bool quiet);
 
 // ---- evaluation and presentation (pure functions over the results, tested by themselves)

@@ -304,3 +304,36 @@ TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
     EXPECT_EQ(stats["seed"], 6 + k) << "repeat k runs with seed + k - 1";
   }
 }
+
+TEST_F(CompareCli, ASignalStopsTheRunsWritesTheResultsSoFarAndTheSameCommandResumes) {
+  TempDir t("compare-signal");
+  auto s = runCli("synth slow-pan --out " + q(t / "long") + " --frames 150 --size 320x240 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  const fs::path out = t / "out";
+  const std::string args = "compare --dataset " + q(t / "long") + " --configs off,adaptive --quiet --out " + q(out);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = "exec '" + std::string(INTERPSLAM_CLI) + "' " + args + " > " + q(t / "compare.log") + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // SIGTERM once the first run has started (its log exists), long before its 150 frames are done
+  const fs::path firstLog = out / "runs" / "long" / "off" / "run.log";
+  for (int i = 0; i < 2000 && !fs::exists(firstLog); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(fs::exists(firstLog));
+  ::kill(pid, SIGTERM);
+  int st = 0;
+  ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(WIFEXITED(st)) << readText(t / "compare.log");
+  EXPECT_EQ(WEXITSTATUS(st), 128 + SIGTERM) << readText(t / "compare.log");
+  EXPECT_NE(readText(t / "compare.log").find("interrupted by SIGTERM"), std::string::npos) << readText(t / "compare.log");
+  const json j = expectResultsAgree(out);
+  EXPECT_EQ(j["sequences"][0]["cells"]["off"]["text"], "interrupted (SIGTERM)");
+  EXPECT_EQ(j["sequences"][0]["cells"]["adaptive"]["text"], "not run");
+  auto again = runCli(args);
+  ASSERT_EQ(again.exitCode, 0) << again.output;
+  const json k = expectResultsAgree(out);
+  for (const char* c : {"off", "adaptive"}) EXPECT_EQ(k["sequences"][0]["cells"][c]["status"], "ok") << k.dump();
+  EXPECT_EQ(k["sequences"][0]["cells"]["off"]["runs"][0]["frames"], 150);
+}

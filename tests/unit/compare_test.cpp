@@ -154,6 +154,8 @@ TEST(CompareTable, RepeatsGiveMedianAndSpread) {
   EXPECT_EQ(formatAteCell(c, true, 3), "-");
   c = cell("off", {lost(), failed(139), lost()});
   EXPECT_EQ(formatAteCell(c, true, 3), "failed (signal 11)");
+  c = cell("off", {failed(143)});
+  EXPECT_EQ(formatAteCell(c, true, 1), "interrupted (SIGTERM)");
   CompareResults r;
   r.configs = {"off"};
   r.repeat = 3;
