@@ -127,9 +127,10 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   const int code = printCollected(plan);
   if (pool.interruptedBy) {
     std::fflush(stdout);
-    std::fprintf(stderr,
-                 "interpslam compare: interrupted by %s; wrote the results so far (the same command resumes)\n",
-                 interruptSignalName(pool.interruptedBy));
+    std::fprintf(
+        stderr,
+        "interpslam compare: interrupted by %s; wrote the results so far (the same command resumes)\n",
+        interruptSignalName(pool.interruptedBy));
     return 128 + pool.interruptedBy;
   }
   return code;

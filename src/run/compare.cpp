@@ -360,7 +360,10 @@ std::string shellQuote(const std::string& w) {
 std::string jobLine(const CompareRun& run) {
   std::string line;
   for (const auto& a : run.argv) line += (line.empty() ? "" : " ") + shellQuote(a);
-  return line + " > " + shellQuote((run.dir / "run.log").string()) + " 2>&1";
+  // the exit code kept beside the log (a failed cell then says which), the line's own status the run's
+  // success (a runner sees failures), without `exit` (a line pasted into a shell leaves it open)
+  return line + " > " + shellQuote((run.dir / "run.log").string()) + " 2>&1; rc=$?; echo $rc > " +
+         shellQuote((run.dir / "exit_code.txt").string()) + "; [ $rc -eq 0 ]";
 }
 
 bool runFinished(const CompareRun& run) {
@@ -728,15 +731,16 @@ std::string resultsJson(const CompareResults& res) {
                         {"note", r.note}});
       }
       const bool any = s.finished > 0;
-      cells[cell.config] = {{"status", cellStatus(cell, row.hasGroundTruth)},
-                            {"text", formatAteCell(cell, row.hasGroundTruth, res.repeat)},
-                            {"ate_rmse", ate ? spreadJson(*ate) : json(nullptr)},
-                            {"tracked_pct", any ? spreadJson(s.trackedPct) : json(nullptr)},
-                            {"resets", any ? spreadJson(s.resets) : json(nullptr)},
-                            {"synthesized", any ? spreadJson(s.synthesized) : json(nullptr)},
-                            {"tracking_ms_per_frame", any ? spreadJson(s.trackingMs) : json(nullptr)},
-                            {"interpolation_ms_per_frame", any ? spreadJson(s.interpolationMs) : json(nullptr)},
-                            {"runs", runs}};
+      cells[cell.config] = {
+          {"status", cellStatus(cell, row.hasGroundTruth)},
+          {"text", formatAteCell(cell, row.hasGroundTruth, res.repeat)},
+          {"ate_rmse", ate ? spreadJson(*ate) : json(nullptr)},
+          {"tracked_pct", any ? spreadJson(s.trackedPct) : json(nullptr)},
+          {"resets", any ? spreadJson(s.resets) : json(nullptr)},
+          {"synthesized", any ? spreadJson(s.synthesized) : json(nullptr)},
+          {"tracking_ms_per_frame", any ? spreadJson(s.trackingMs) : json(nullptr)},
+          {"interpolation_ms_per_frame", any ? spreadJson(s.interpolationMs) : json(nullptr)},
+          {"runs", runs}};
     }
     seqs.push_back({{"name", row.sequence}, {"ground_truth", row.hasGroundTruth}, {"cells", cells}});
   }

@@ -92,7 +92,8 @@ ComparePlan readPlan(const std::filesystem::path& out);
 
 // POSIX shell quoting: 'a b' -> "'a b'", a plain word stays as it is.
 std::string shellQuote(const std::string& word);
-// The run's command as one shell line (its output to run.log in its folder).
+// The run's command as one POSIX shell line: its output to run.log and its exit code to
+// exit_code.txt in its folder; the line succeeds when the run does.
 std::string jobLine(const CompareRun& run);
 
 // Resume: the run's folder holds a finished result of this command (see above).
@@ -104,7 +105,7 @@ std::vector<const CompareRun*> prepareRuns(const ComparePlan& plan);
 
 struct PoolResult {
   std::size_t ran = 0, failed = 0;
-  int interruptedBy = 0;  // the signal that stopped the pool (util/interrupt), 0: none
+  int interruptedBy = 0;              // the signal that stopped the pool (util/interrupt), 0: none
   std::vector<std::string> failures;  // "seq/config: exit 2 (see .../run.log)"
 };
 // Runs the given runs as child processes, `jobs` at a time, each with stdout and stderr into its
@@ -133,7 +134,7 @@ struct RunOutcome {
   std::size_t frames = 0, tracked = 0, resets = 0, synthesized = 0;
   double trackingMsPerFrame = 0;       // stats.json tracking_ms mean (a real frame)
   double interpolationMsPerFrame = 0;  // interpolation total_ms (synthesizing, all attempts) / frames
-  std::optional<double> ateRmse;  // Ok only
+  std::optional<double> ateRmse;       // Ok only
   std::size_t atePairs = 0;
   std::string note;  // why Lost / Failed / Missing, in words
 };

@@ -259,15 +259,26 @@ TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
   EXPECT_FALSE(fs::exists(out / "results.json")) << "emit-jobs runs nothing";
   const auto lines0 = lines(readText(jobs));
   ASSERT_EQ(lines0.size(), 4u);
-  for (const auto& l : lines0) {
-    EXPECT_EQ(l.rfind(std::string(INTERPSLAM_CLI) + " run --dataset /", 0), 0u) << l;
-    EXPECT_NE(l.find("--max-frames 25"), std::string::npos) << l;
-    EXPECT_NE(l.find("/run.log 2>&1"), std::string::npos) << l;
-  }
   // collect before anything ran: every cell "not run", exit 3
   auto early = runCli("compare --collect " + q(out));
   EXPECT_EQ(early.exitCode, 3) << early.output;
   EXPECT_NE(early.output.find("| pan-a | not run | not run |"), std::string::npos) << early.output;
+  for (const auto& l : lines0) {
+    EXPECT_EQ(l.rfind(std::string(INTERPSLAM_CLI) + " run --dataset /", 0), 0u) << l;
+    EXPECT_NE(l.find("--max-frames 25"), std::string::npos) << l;
+    EXPECT_NE(l.find("/run.log 2>&1; rc=$?; echo $rc > "), std::string::npos) << l;
+  }
+  // a line is a shell command whose status is the run's: a run that fails is seen by the runner
+  // and its cell gives the exit code
+  {
+    std::string bad = lines0[0];
+    const std::string from = "--max-frames 25";
+    bad.replace(bad.find(from), from.size(), "--max-frames 0");
+    EXPECT_NE(std::system(bad.c_str()), 0) << bad;
+    auto c = runCli("compare --collect " + q(out));
+    EXPECT_EQ(c.exitCode, 3) << c.output;
+    EXPECT_NE(c.output.find("| pan-a | failed (exit 2) | not run |"), std::string::npos) << c.output;
+  }
 
   const std::string par = "cd " + q(t.path()) + " && parallel -j 2 < " + q(jobs) + " > parallel.log 2>&1";
   ASSERT_EQ(std::system(par.c_str()), 0) << readText(t / "parallel.log");
@@ -288,8 +299,8 @@ TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
 TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
   TempDir t("compare-repeat");
   const fs::path out = t / "out";
-  auto r = runCli("compare --dataset " + q(panA()) + " --configs off --repeat 2 --seed 7 --quiet --out " + q(out) +
-                  " -- --max-frames 20");
+  auto r = runCli("compare --dataset " + q(panA()) + " --configs off --repeat 2 --seed 7 --quiet --out " +
+                  q(out) + " -- --max-frames 20");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const json j = expectResultsAgree(out);
   const json& cell = j["sequences"][0]["cells"]["off"];
@@ -300,7 +311,8 @@ TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
   EXPECT_DOUBLE_EQ(cell["ate_rmse"]["min"].get<double>(), std::min(a, b));
   EXPECT_NE(cell["text"].get<std::string>().find(" ("), std::string::npos) << cell.dump();
   for (int k = 1; k <= 2; ++k) {
-    const json stats = json::parse(readText(out / "runs" / "pan-a" / ("off-r" + std::to_string(k)) / "stats.json"));
+    const json stats =
+        json::parse(readText(out / "runs" / "pan-a" / ("off-r" + std::to_string(k)) / "stats.json"));
     EXPECT_EQ(stats["seed"], 6 + k) << "repeat k runs with seed + k - 1";
   }
 }
@@ -310,30 +322,35 @@ TEST_F(CompareCli, ASignalStopsTheRunsWritesTheResultsSoFarAndTheSameCommandResu
   auto s = runCli("synth slow-pan --out " + q(t / "long") + " --frames 150 --size 320x240 --quiet");
   ASSERT_EQ(s.exitCode, 0) << s.output;
   const fs::path out = t / "out";
-  const std::string args = "compare --dataset " + q(t / "long") + " --configs off,adaptive --quiet --out " + q(out);
+  const std::string args =
+      "compare --dataset " + q(t / "long") + " --configs off,adaptive --quiet --out " + q(out);
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string cmd = "exec '" + std::string(INTERPSLAM_CLI) + "' " + args + " > " + q(t / "compare.log") + " 2>&1";
+    const std::string cmd =
+        "exec '" + std::string(INTERPSLAM_CLI) + "' " + args + " > " + q(t / "compare.log") + " 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // SIGTERM once the first run has started (its log exists), long before its 150 frames are done
   const fs::path firstLog = out / "runs" / "long" / "off" / "run.log";
-  for (int i = 0; i < 2000 && !fs::exists(firstLog); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 2000 && !fs::exists(firstLog); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(fs::exists(firstLog));
   ::kill(pid, SIGTERM);
   int st = 0;
   ASSERT_EQ(::waitpid(pid, &st, 0), pid);
   ASSERT_TRUE(WIFEXITED(st)) << readText(t / "compare.log");
   EXPECT_EQ(WEXITSTATUS(st), 128 + SIGTERM) << readText(t / "compare.log");
-  EXPECT_NE(readText(t / "compare.log").find("interrupted by SIGTERM"), std::string::npos) << readText(t / "compare.log");
+  EXPECT_NE(readText(t / "compare.log").find("interrupted by SIGTERM"), std::string::npos)
+      << readText(t / "compare.log");
   const json j = expectResultsAgree(out);
   EXPECT_EQ(j["sequences"][0]["cells"]["off"]["text"], "interrupted (SIGTERM)");
   EXPECT_EQ(j["sequences"][0]["cells"]["adaptive"]["text"], "not run");
   auto again = runCli(args);
   ASSERT_EQ(again.exitCode, 0) << again.output;
   const json k = expectResultsAgree(out);
-  for (const char* c : {"off", "adaptive"}) EXPECT_EQ(k["sequences"][0]["cells"][c]["status"], "ok") << k.dump();
+  for (const char* c : {"off", "adaptive"})
+    EXPECT_EQ(k["sequences"][0]["cells"][c]["status"], "ok") << k.dump();
   EXPECT_EQ(k["sequences"][0]["cells"]["off"]["runs"][0]["frames"], 150);
 }

@@ -215,7 +215,7 @@ TEST(CompareShell, QuotesWhatTheShellWouldSplit) {
   EXPECT_EQ(
       jobLine(r),
       "/bin/interpslam run --dataset /d --settings /d/settings.yaml --out '/o/runs/s p/off' --interp off > "
-      "'/o/runs/s p/off/run.log' 2>&1");
+      "'/o/runs/s p/off/run.log' 2>&1; rc=$?; echo $rc > '/o/runs/s p/off/exit_code.txt'; [ $rc -eq 0 ]");
 }
 
 TEST(CompareResume, FinishedOnlyWithStatsOfAnUninterruptedRunOfTheSameCommand) {
