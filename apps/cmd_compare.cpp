@@ -76,8 +76,10 @@ int printCollected(const ComparePlan& plan) {
 
 int runCompare(const CompareArgs& a, const CLI::App& app) {
   if (!a.collect.empty()) {
-    for (const char* o : {"--dataset", "--out", "--emit-jobs", "--configs", "--repeat", "--settings"})
+    for (const char* o : {"--dataset", "--out", "--emit-jobs", "--configs", "--repeat", "--settings",
+                          "--interpolator", "--threaded", "--seed", "--jobs"})
       if (app.count(o)) throw Error(std::string("--collect: takes the output folder only, not ") + o);
+    if (!a.runArgs.empty()) throw Error("--collect: takes no arguments for run");
     return printCollected(readPlan(a.collect));
   }
   if (a.out.empty()) throw Error("--out: required (the output folder), unless --collect OUT");

@@ -238,6 +238,8 @@ TEST_F(CompareCli, BadInputIsOneErrorLineAndWritesNothing) {
   expectOneLineError(runCli("compare " + datasets() + o + " -- --out /tmp/x"), "compare sets --out");
   expectOneLineError(runCli("compare " + datasets()), "--out");
   expectOneLineError(runCli("compare --collect " + q(t / "nothing")), "compare.json: not found");
+  expectOneLineError(runCli("compare --collect " + q(out) + " --configs off"),
+                     "--collect: takes the output folder only, not --configs");
   expectOneLineError(runCli("compare " + datasets() + o + " --emit-jobs " + q(t / "no" / "jobs.txt")),
                      "--emit-jobs: ");
   EXPECT_FALSE(fs::exists(out));
