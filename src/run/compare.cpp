@@ -402,7 +402,7 @@ PoolResult runPending(const std::vector<const CompareRun*>& runs, int jobs, bool
   };
   std::vector<Active> active;
   std::size_t next = 0, done = 0;
-  Progress progress("compare", runs.size(), quiet, "runs");
+  Progress progress("compare", runs.size(), quiet || runs.empty(), "runs");
   progress.update(0);
   const auto finish = [&](const CompareRun& run, int code, const std::string& how) {
     writeFileAtomic(run.dir / "exit_code.txt", std::to_string(code) + "\n");
