@@ -519,7 +519,6 @@ RunOutcome evaluateRunWith(const Trajectory* gt, const CompareRun& run) {
     }
     return r;
   }
-  r.exitCode.reset();  // finished: an older try's code does not count
   try {
     const json j = json::parse(readWhole(run.dir / "stats.json"));
     r.mode = j.value("mode", std::string());

@@ -140,6 +140,8 @@ TEST_F(CompareCli, RunsEveryConfigOnEverySequenceThenResumes) {
       const json& cell = s["cells"][c];
       EXPECT_EQ(cell["status"], "ok") << cell.dump();
       EXPECT_EQ(cell["runs"][0]["frames"], 25) << "the run argument after -- reached the run";
+      EXPECT_EQ(cell["runs"][0]["exit_code"], 0);
+      EXPECT_EQ(cell["runs"][0]["mode"], "rgbd");
       EXPECT_DOUBLE_EQ(cell["tracked_pct"]["median"].get<double>(), 100.0);
       const fs::path run = out / "runs" / s["name"].get<std::string>() / c;
       for (const char* f : {"run.log", "stats.json", "trajectory.txt", "command.txt", "exit_code.txt"})
