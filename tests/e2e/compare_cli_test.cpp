@@ -358,3 +358,28 @@ TEST_F(CompareCli, ASignalStopsTheRunsWritesTheResultsSoFarAndTheSameCommandResu
     EXPECT_EQ(k["sequences"][0]["cells"][c]["status"], "ok") << k.dump();
   EXPECT_EQ(k["sequences"][0]["cells"]["off"]["runs"][0]["frames"], 150);
 }
+
+TEST(CompareCliMono, MonocularRunsAreAlignedWithSim3AndKittiGroundTruthIsRead) {
+  // a KITTI-layout monocular sequence: poses.txt with times.txt; the cell is eval's Sim3 ATE
+  TempDir t("compare-mono");
+  auto s = runCli("synth street-turns --out " + q(t / "street") + " --frames 40 --size 620x188 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  const fs::path out = t / "out";
+  auto r = runCli("compare --dataset " + q(t / "street") + " --configs off --quiet --out " + q(out));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const json j = expectResultsAgree(out);
+  const json& cell = j["sequences"][0]["cells"]["off"];
+  ASSERT_EQ(cell["status"], "ok") << cell.dump();
+  EXPECT_EQ(cell["runs"][0]["mode"], "mono");
+  const std::string evalArgs = "eval " + q(t / "street" / "poses.txt") + " " +
+                               q(out / "runs" / "street" / "off" / "trajectory.txt") + " --gt-times " +
+                               q(t / "street" / "times.txt") + " --json --align ";
+  auto sim3 = runCli(evalArgs + "sim3");
+  ASSERT_EQ(sim3.exitCode, 0) << sim3.output;
+  auto se3 = runCli(evalArgs + "se3");
+  ASSERT_EQ(se3.exitCode, 0) << se3.output;
+  const double rmse = cell["ate_rmse"]["median"].get<double>();
+  EXPECT_NEAR(rmse, json::parse(sim3.output)["rmse"].get<double>(), 1e-9);
+  EXPECT_GT(std::abs(rmse - json::parse(se3.output)["rmse"].get<double>()), 1e-3)
+      << "a monocular map has its own scale";
+}
