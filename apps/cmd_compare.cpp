@@ -40,6 +40,8 @@ const char* const kSetByCompare[] = {"--dataset",      "--settings",   "--out", 
 void checkRunArgs(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     const std::string name = a.substr(0, a.find('='));
+    if (name == "--help" || name == "-h")
+      throw Error("-- " + name + ": for run's options see `interpslam run --help`");
     for (const char* own : kSetByCompare)
       if (name == own)
         throw Error("-- " + name + ": compare sets " + name +
