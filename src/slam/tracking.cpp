@@ -299,6 +299,12 @@ bool Tracking::commitDeferredKeyFrame() {
     std::unique_lock lock(map_.mutex());
     makeKeyFrame(lock);
   }
+  // the frame's trajectory entry refers to its own keyframe, as when the keyframe is made at once
+  // (accept()): recorded against the old reference it would follow that one's corrections instead
+  if (!relative_.empty() && relative_.back().frameId == current_.id) {
+    relative_.pop_back();
+    recordRelativePose();
+  }
   // the next frame's projection search sees the keyframe's new points
   state_.last = state_.lastReal = current_;
   return true;

@@ -156,6 +156,39 @@ TEST(RunRepeatability, SequentialRunsAreBitIdenticalAcrossProcesses) {
   }
 }
 
+TEST(RunRepeatability, AdaptiveThatSynthesizesNothingWritesOffsTrajectory) {
+  // where adaptive never fires it must give off's run exactly. It may retry any frame, so it
+  // defers a real frame's keyframe until the frame's attempt is accepted; the frame's trajectory
+  // entry must then refer to that keyframe, as off's does (it referred to the old reference
+  // keyframe and followed its corrections: the trajectories differed from the first keyframe on)
+  TempDir dir("adaptivenothing");
+  struct Case {
+    std::string synth, run;
+  };
+  const std::vector<Case> cases = {{"synth slow-pan --frames 60 --size 320x240 --quiet --out ", ""},
+                                   {"synth street-turns --frames 40 --size 620x188 --quiet --out ", "--mode mono"}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const fs::path seq = dir / ("seq" + std::to_string(k));
+    auto s = runCli(cases[k].synth + "'" + seq.string() + "'");
+    ASSERT_EQ(s.exitCode, 0) << s.output;
+    std::string trajectory[2];
+    for (int p = 0; p < 2; ++p) {
+      const std::string policy = p == 0 ? "off" : "adaptive";
+      const fs::path out = dir / ("out" + std::to_string(k) + policy);
+      auto run = runCli("run --dataset '" + seq.string() + "' --settings '" + (seq / "settings.yaml").string() +
+                        "' --out '" + out.string() + "' --sequential --quiet --interp " + policy + " " + cases[k].run);
+      ASSERT_EQ(run.exitCode, 0) << run.output;
+      trajectory[p] = readText(out / "trajectory.txt");
+      if (p == 1) {
+        auto j = nlohmann::json::parse(readText(out / "stats.json"));
+        ASSERT_EQ(j["interpolation"]["synthesized_frames"], 0) << cases[k].synth;
+      }
+    }
+    EXPECT_GE(lines(trajectory[0]), 35) << cases[k].synth;
+    EXPECT_EQ(trajectory[0], trajectory[1]) << cases[k].synth << ": adaptive synthesized nothing yet differs from off";
+  }
+}
+
 TEST_F(RunCli, StatsRecordTheMedianDepthOfEveryKeyFrame) {
   // per frame: the new keyframe's median point depth when it was made (null otherwise); at the
   // end: every keyframe of the map with its median depth then. RGB-D depth is metric, so the
