@@ -71,7 +71,7 @@ std::filesystem::path selfExecutable() {
 int printCollected(const ComparePlan& plan) {
   const CompareResults results = evaluatePlan(plan);
   const std::string table = writeResults(plan, results);
-  std::printf("%s\nwrote %s, results.csv, table.md\n", table.c_str(),
+  std::printf("%s\nwrote %s, results.csv, table.md, report.html\n", table.c_str(),
               (plan.out / "results.json").string().c_str());
   return allRunsSucceeded(results) ? 0 : kCompareSomeRunsFailed;
 }
@@ -162,7 +162,7 @@ void addCompareCommand(CLI::App& root, Commands& cmds) {
       ->capture_default_str();
   app->add_option("--settings", a->settings,
                   "Settings YAML for the sequences without a settings.yaml of their own");
-  app->add_option("--out", a->out, "Output folder: runs/, compare.json, results.json, results.csv, table.md");
+  app->add_option("--out", a->out, "Output folder: runs/, compare.json, results.json, results.csv, table.md, report.html");
   app->add_option(
       "--emit-jobs", a->emitJobs,
       "Write the unfinished runs as shell command lines to FILE (and OUT/compare.json) instead of running");

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eval/svg_chart.hpp"
 #include "util/atomic_file.hpp"
 
 namespace interpslam {
@@ -92,20 +93,6 @@ void scaleDriftRows(std::ostringstream& o, const ScaleDriftResult& d) {
   } else {
     o << "  scale drift: needs at least 2 windows with motion (" << d.usableWindows << " usable)\n";
   }
-}
-
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -208,7 +195,9 @@ void writeReportJson(const std::filesystem::path& path, const EvalReport& report
 
 std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::string& title,
                     const std::optional<ScaleDriftResult>& scaleDrift) {
-  // Choose the two axes with the largest ground-truth extent, kept in x, y, z order.
+  // The two axes with the largest ground-truth extent (the top view).
+  const PlaneAxes plane = planeAxes(gt);
+  const int ax = plane.horizontal, ay = plane.vertical;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   for (const auto& p : gt) {
@@ -216,12 +205,6 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
     hi = hi.cwiseMax(p.T_wc.t);
   }
   if (gt.empty()) lo = hi = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ext = hi - lo;
-  int drop = 0;
-  for (int k = 1; k < 3; ++k)
-    if (ext(k) < ext(drop)) drop = k;
-  const int ax = drop == 0 ? 1 : 0;
-  const int ay = drop == 2 ? 1 : 2;
   const char* names = "xyz";
 
   // Bounds of both trajectories in the chosen plane, equal scale on both axes.

@@ -1,5 +1,7 @@
 #include "run/compare.hpp"
 
+#include "run/compare_report.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -97,31 +99,6 @@ std::string cellStatus(const CompareCell& c, bool hasGroundTruth) {
   if (anyMissing && !anyFinished) return "not_run";
   if (!hasGroundTruth) return "no_ground_truth";
   return anyMissing ? "not_run" : "lost";
-}
-
-struct CellStats {
-  std::size_t finished = 0;
-  Spread trackedPct, resets, synthesized, trackingMs, interpolationMs;
-};
-
-CellStats cellStats(const CompareCell& c) {
-  std::vector<double> pct, resets, synth, ms, interp;
-  for (const auto& r : c.runs) {
-    if (!finishedRun(r)) continue;
-    pct.push_back(r.frames ? 100.0 * r.tracked / r.frames : 0.0);
-    resets.push_back(static_cast<double>(r.resets));
-    synth.push_back(static_cast<double>(r.synthesized));
-    ms.push_back(r.trackingMsPerFrame);
-    interp.push_back(r.interpolationMsPerFrame);
-  }
-  CellStats s;
-  s.finished = pct.size();
-  s.trackedPct = spreadOf(pct);
-  s.resets = spreadOf(resets);
-  s.synthesized = spreadOf(synth);
-  s.trackingMs = spreadOf(ms);
-  s.interpolationMs = spreadOf(interp);
-  return s;
 }
 
 // A count: "3", or the median of repeats "2.5"
@@ -482,6 +459,27 @@ Spread spreadOf(std::vector<double> v) {
   return s;
 }
 
+// Medians over the finished runs of a cell.
+CellStats cellStats(const CompareCell& c) {
+  std::vector<double> pct, resets, synth, ms, interp;
+  for (const auto& r : c.runs) {
+    if (!finishedRun(r)) continue;
+    pct.push_back(r.frames ? 100.0 * r.tracked / r.frames : 0.0);
+    resets.push_back(static_cast<double>(r.resets));
+    synth.push_back(static_cast<double>(r.synthesized));
+    ms.push_back(r.trackingMsPerFrame);
+    interp.push_back(r.interpolationMsPerFrame);
+  }
+  CellStats s;
+  s.finished = pct.size();
+  s.trackedPct = spreadOf(pct);
+  s.resets = spreadOf(resets);
+  s.synthesized = spreadOf(synth);
+  s.trackingMs = spreadOf(ms);
+  s.interpolationMs = spreadOf(interp);
+  return s;
+}
+
 const char* runStatusName(RunStatus status) {
   switch (status) {
     case RunStatus::Ok:
@@ -764,6 +762,7 @@ std::string writeResults(const ComparePlan& plan, const CompareResults& res) {
   writeFileAtomic(plan.out / "results.json", resultsJson(res));
   writeFileAtomic(plan.out / "results.csv", resultsCsv(res));
   writeFileAtomic(plan.out / "table.md", table);
+  writeReport(plan, res);
   return table;
 }
 

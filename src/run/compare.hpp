@@ -165,6 +165,13 @@ std::string formatAteCell(const CompareCell& cell, bool hasGroundTruth, int repe
 // The ATE median of a cell over its Ok runs (none: nullopt).
 std::optional<Spread> cellAte(const CompareCell& cell);
 
+// The tracking table's numbers of a cell: medians over its finished runs (ok, lost, no ground truth).
+struct CellStats {
+  std::size_t finished = 0;
+  Spread trackedPct, resets, synthesized, trackingMs, interpolationMs;
+};
+CellStats cellStats(const CompareCell& cell);
+
 std::string formatTableMarkdown(const CompareResults& results);
 std::string resultsCsv(const CompareResults& results);
 std::string resultsJson(const CompareResults& results);
@@ -172,7 +179,8 @@ std::string resultsJson(const CompareResults& results);
 // Every run finished (ok, lost or without ground truth): none failed, none left to run.
 bool allRunsSucceeded(const CompareResults& results);
 
-// Writes OUT/results.json, results.csv and table.md (atomically); returns the markdown table.
+// Writes OUT/results.json, results.csv, table.md and report.html (run/compare_report.hpp;
+// atomically); returns the markdown table.
 std::string writeResults(const ComparePlan& plan, const CompareResults& results);
 // evaluatePlan, then writeResults.
 std::string collectComparison(const ComparePlan& plan);
