@@ -98,6 +98,48 @@ json expectResultsAgree(const fs::path& out) {
   return j;
 }
 
+// report.html, checked as text: a document with the given sections, every <svg> closed before the
+// next opens, no non-finite number in a coordinate attribute; returns it.
+std::string expectReport(const fs::path& out, const std::vector<std::string>& sequences) {
+  const std::string html = readText(out / "report.html");
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+  std::size_t svgs = 0;
+  for (std::size_t k = html.find("<svg"); k != std::string::npos; k = html.find("<svg", k + 4)) {
+    const std::size_t end = html.find("</svg>", k);
+    EXPECT_NE(end, std::string::npos) << "an <svg> not closed";
+    if (end == std::string::npos) break;
+    const std::size_t next = html.find("<svg", k + 4);
+    EXPECT_TRUE(next == std::string::npos || next > end) << "an <svg> opens inside another";
+    ++svgs;
+  }
+  std::size_t closes = 0;
+  for (std::size_t k = html.find("</svg>"); k != std::string::npos; k = html.find("</svg>", k + 6)) ++closes;
+  EXPECT_EQ(svgs, closes);
+  EXPECT_EQ(svgs, 4 * sequences.size()) << "four plots a sequence";
+  for (const char* attr : {" points=\"", " d=\"", " cx=\"", " cy=\"", " x=\"", " y=\"", " y1=\"", " y2=\""})
+    for (std::size_t k = html.find(attr); k != std::string::npos; k = html.find(attr, k + 1)) {
+      const std::size_t b = k + std::string(attr).size();
+      const std::string v = html.substr(b, html.find('"', b) - b);
+      EXPECT_EQ(v.find("nan"), std::string::npos) << attr << v;
+      EXPECT_EQ(v.find("inf"), std::string::npos) << attr << v;
+    }
+  std::size_t sections = 0;
+  for (std::size_t k = html.find("<section class=\"sequence\""); k != std::string::npos;
+       k = html.find("<section class=\"sequence\"", k + 1))
+    ++sections;
+  EXPECT_EQ(sections, sequences.size());
+  for (const auto& s : sequences) EXPECT_NE(html.find("<h2>" + s + "</h2>"), std::string::npos) << s;
+  EXPECT_EQ(html.find("<script"), std::string::npos) << "no script needed";
+  return html;
+}
+
+std::size_t occurrences(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t k = s.find(what); k != std::string::npos; k = s.find(what, k + 1)) ++n;
+  return n;
+}
+
 class CompareCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -213,6 +255,13 @@ TEST_F(CompareCli, AFailedRunIsACellAndTheComparisonGoesOn) {
   const std::string table = readText(out / "table.md");
   EXPECT_NE(table.find("| broken | failed (exit 2) |"), std::string::npos) << table;
   EXPECT_NE(table.find("No ground truth for nogt"), std::string::npos) << table;
+  // the report: every sequence a section; the failed run's cell and note, the plots without it
+  const std::string html = expectReport(out, {"pan-a", "broken", "nogt"});
+  EXPECT_NE(html.find("<td>failed (exit 2)</td>"), std::string::npos);
+  EXPECT_NE(html.find("<li>off: failed: no finished result (see run.log)</li>"), std::string::npos);
+  EXPECT_EQ(html.find("id=\"seq-2-traj-off\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"seq-3-inliers-off\""), std::string::npos) << "no ground truth: still its per-frame plots";
+  EXPECT_NE(html.find(">no ground truth</text>"), std::string::npos);
 }
 
 TEST_F(CompareCli, BadInputIsOneErrorLineAndWritesNothing) {
@@ -246,6 +295,62 @@ TEST_F(CompareCli, BadInputIsOneErrorLineAndWritesNothing) {
                      "--emit-jobs: ");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(t / "nosettings" / "settings.yaml"));
+}
+
+TEST_F(CompareCli, WritesAnHtmlReportWithASectionPerSequenceAndCollectRewritesIt) {
+  TempDir t("compare-report");
+  const fs::path out = t / "out";
+  auto r = runCli("compare " + datasets() + " --configs off,adaptive --quiet --out " + q(out) +
+                  " -- --max-frames 15");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("report.html"), std::string::npos) << r.output;
+  ASSERT_TRUE(fs::exists(out / "report.html"));
+  const std::string html = expectReport(out, {"pan-a", "pan-b"});
+  for (int k = 1; k <= 2; ++k) {
+    const std::string seq = "seq-" + std::to_string(k);
+    EXPECT_EQ(occurrences(html, "<polyline id=\"" + seq + "-gt\""), 1u);
+    for (const char* c : {"off", "adaptive"})
+      for (const char* plot : {"-traj-", "-error-", "-theta-", "-inliers-"})
+        EXPECT_EQ(occurrences(html, "<polyline id=\"" + seq + plot + c + "\""), 1u) << seq << plot << c;
+  }
+  EXPECT_EQ(occurrences(html, "<table class=\"ate\">"), 2u);
+  EXPECT_NE(html.find("beta 0.0300"), std::string::npos);
+  // the links are relative and lead to the run folders
+  for (const char* seq : {"pan-a", "pan-b"})
+    for (const char* c : {"off", "adaptive"}) {
+      const std::string href = std::string("runs/") + seq + "/" + c + "/";
+      EXPECT_NE(html.find("<a href=\"" + href + "\">"), std::string::npos) << href;
+      EXPECT_TRUE(fs::exists(out / href / "stats.json")) << href;
+    }
+  // --collect writes it again
+  fs::remove(out / "report.html");
+  auto c = runCli("compare --collect " + q(out));
+  ASSERT_EQ(c.exitCode, 0) << c.output;
+  EXPECT_EQ(readText(out / "report.html"), html);
+}
+
+TEST_F(CompareCli, TheReportOpensInHeadlessChromium) {
+  std::string browser;
+  for (const char* b : {"chromium", "chromium-browser", "google-chrome"})
+    if (std::system(("command -v " + std::string(b) + " > /dev/null 2>&1").c_str()) == 0) {
+      browser = b;
+      break;
+    }
+  if (browser.empty())
+    GTEST_SKIP() << "no chromium, chromium-browser or google-chrome on PATH: report.html is not rendered "
+                    "(the text checks of the other tests still hold)";
+  TempDir t("compare-chromium");
+  const fs::path out = t / "out";
+  auto r = runCli("compare --dataset " + q(panA()) + " --configs off --quiet --out " + q(out) +
+                  " -- --max-frames 10");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const fs::path png = t / "report.png";
+  const std::string cmd = browser + " --headless --disable-gpu --no-sandbox --window-size=1000,2400 --screenshot=" +
+                          q(png) + " " + q("file://" + (out / "report.html").string()) + " > " +
+                          q(t / "chromium.log") + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << readText(t / "chromium.log");
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 1000u);
 }
 
 TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
