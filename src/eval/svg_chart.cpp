@@ -68,7 +68,7 @@ PlaneAxes planeAxes(const Trajectory& gt) {
 
 std::string svgChart(const SvgChartOptions& o, const std::vector<SvgSeries>& series,
                      const std::vector<SvgMarkers>& markers, const std::vector<SvgHLine>& hlines) {
-  const double left = 64, right = 150, top = 28, bottom = 36;
+  const double left = 64, right = 170, top = 28, bottom = 36;
   const double pw = std::max(o.width - left - right, 10.0), ph = std::max(o.height - top - bottom, 10.0);
   Range xr, yr;
   for (const auto& s : series)

@@ -53,8 +53,7 @@ double number(const json& j, const char* key) {
   return j[key].get<double>();
 }
 
-ReportRun loadRun(const CompareSequence& seq, const std::optional<Trajectory>& gt, const CompareRun& run,
-                  const fs::path& out) {
+ReportRun loadRun(const std::optional<Trajectory>& gt, const CompareRun& run, const fs::path& out) {
   ReportRun r;
   r.config = run.config;
   r.dir = run.dir.lexically_relative(out).generic_string();
@@ -80,7 +79,6 @@ ReportRun loadRun(const CompareSequence& seq, const std::optional<Trajectory>& g
     r.note = std::string("stats.json: ") + e.what();
     return r;
   }
-  (void)seq;
   if (!gt) {
     r.note = "no ground truth: not aligned";
     return r;
@@ -334,7 +332,7 @@ std::vector<ReportSequence> loadReportData(const ComparePlan& plan) {
         if (run.sequence != si || run.config != config) continue;
         const std::string dir = run.dir.lexically_relative(plan.out).generic_string();
         seq.links.push_back({plan.repeat > 1 ? config + " r" + std::to_string(run.repeat) : config, dir});
-        if (first) seq.runs.push_back(loadRun(s, seq.groundTruth, run, plan.out));
+        if (first) seq.runs.push_back(loadRun(seq.groundTruth, run, plan.out));
         first = false;
       }
     }

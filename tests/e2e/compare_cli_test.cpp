@@ -476,6 +476,9 @@ TEST(CompareCliMono, MonocularRunsAreAlignedWithSim3AndKittiGroundTruthIsRead) {
   const json& cell = j["sequences"][0]["cells"]["off"];
   ASSERT_EQ(cell["status"], "ok") << cell.dump();
   EXPECT_EQ(cell["runs"][0]["mode"], "mono");
+  // the report's top view holds the Sim3-aligned trajectory
+  const std::string html = expectReport(out, {"street"});
+  EXPECT_NE(html.find("<polyline id=\"seq-1-traj-off\""), std::string::npos);
   const std::string evalArgs = "eval " + q(t / "street" / "poses.txt") + " " +
                                q(out / "runs" / "street" / "off" / "trajectory.txt") + " --gt-times " +
                                q(t / "street" / "times.txt") + " --json --align ";
