@@ -69,7 +69,8 @@ ReportRun loadRun(const std::optional<Trajectory>& gt, const CompareRun& run, co
     if (j.contains("per_frame"))
       for (const auto& f : j["per_frame"]) {
         r.timestamps.push_back(number(f, "timestamp"));
-        r.theta.push_back(number(f, "theta"));
+        const double theta = number(f, "theta");  // -1: not known (the first frames)
+        r.theta.push_back(theta >= 0 ? theta : kNaN);
         r.inliers.push_back(number(f, "inliers"));
         r.interpolated.push_back(f.value("interpolated", false));
         r.tracked.push_back(f.value("tracked", false));

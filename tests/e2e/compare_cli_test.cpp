@@ -3,9 +3,12 @@
 // failed run as a cell, bad input as one error line, and --emit-jobs + GNU parallel + --collect.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -340,17 +343,52 @@ TEST_F(CompareCli, TheReportOpensInHeadlessChromium) {
     GTEST_SKIP() << "no chromium, chromium-browser or google-chrome on PATH: report.html is not rendered "
                     "(the text checks of the other tests still hold)";
   TempDir t("compare-chromium");
+  // a browser that cannot start here at all (no display libraries, a container without /dev/shm)
+  // is as good as absent: skip, saying why; one that starts must render the report
+  const std::string probe = browser + " --headless --disable-gpu --no-sandbox --dump-dom about:blank > " +
+                            q(t / "probe.log") + " 2>&1";
+  if (std::system(probe.c_str()) != 0)
+    GTEST_SKIP() << browser << " is installed but does not start headless here: " << readText(t / "probe.log");
   const fs::path out = t / "out";
   auto r = runCli("compare --dataset " + q(panA()) + " --configs off --quiet --out " + q(out) +
                   " -- --max-frames 10");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  const fs::path png = t / "report.png";
-  const std::string cmd = browser + " --headless --disable-gpu --no-sandbox --window-size=1000,2400 --screenshot=" +
-                          q(png) + " " + q("file://" + (out / "report.html").string()) + " > " +
-                          q(t / "chromium.log") + " 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << readText(t / "chromium.log");
-  ASSERT_TRUE(fs::exists(png));
-  EXPECT_GT(fs::file_size(png), 1000u);
+  const fs::path png = t / "report.png", log = t / "chromium.log";
+  const std::string cmd = browser +
+                          " --headless --disable-gpu --no-sandbox --hide-scrollbars --enable-logging=stderr --v=0"
+                          " --window-size=1000,2400 --screenshot=" +
+                          q(png) + " " + q("file://" + (out / "report.html").string()) + " > " + q(log) + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << readText(log);
+  // no console message at all (the page has no script: any is a load or parse error)
+  const std::string messages = readText(log);
+  EXPECT_EQ(messages.find("CONSOLE"), std::string::npos) << messages;
+  // every plot rendered: the "off" colour (#1f77b4) in four separate stretches of rows (top view,
+  // error, theta, inliers), each with more of it than its legend's sample line alone
+  const cv::Mat shot = cv::imread(png.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(shot.empty()) << png;
+  std::vector<int> perRow(shot.rows, 0);
+  for (int y = 0; y < shot.rows; ++y)
+    for (int x = 0; x < shot.cols; ++x) {
+      const cv::Vec3b& c = shot.at<cv::Vec3b>(y, x);  // BGR
+      if (std::abs(c[0] - 180) < 40 && std::abs(c[1] - 119) < 40 && std::abs(c[2] - 31) < 40) ++perRow[y];
+    }
+  std::vector<int> clusters;
+  int gap = 1000;
+  for (int y = 0; y < shot.rows; ++y) {
+    if (perRow[y] == 0) {
+      ++gap;
+      continue;
+    }
+    if (gap > 20) clusters.push_back(0);
+    clusters.back() += perRow[y];
+    gap = 0;
+  }
+  int plots = 0;
+  for (int n : clusters) plots += n >= 100;
+  std::printf("  off-coloured pixels per stretch of rows:");
+  for (int n : clusters) std::printf(" %d", n);
+  std::printf("\n");
+  EXPECT_GE(plots, 4) << "stretches of rows with the off colour: " << clusters.size();
 }
 
 TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {

@@ -275,3 +275,35 @@ TEST(SvgChart, EqualAspectEmptyAndNonFinite) {
   EXPECT_EQ(a.horizontal, 0);
   EXPECT_EQ(a.vertical, 2);
 }
+
+TEST(CompareReport, LoadReportDataLeavesOutAnUnknownTheta) {
+  // stats.json's theta is -1 where it is not known (the first frames): not a value to plot (it
+  // stretched the theta axis down to -1)
+  TempDir t("report-theta");
+  ComparePlan plan;
+  plan.out = t.path();
+  plan.configs = {"off"};
+  CompareSequence seq;
+  seq.name = "s";
+  plan.sequences = {seq};
+  CompareRun run;
+  run.config = "off";
+  run.dir = t.path() / "runs" / "s" / "off";
+  run.argv = {"interpslam", "run"};
+  plan.runs = {run};
+  prepareRuns(plan);  // the run's folder and command.txt, as before a run
+  writeText(run.dir / "stats.json",
+            R"({"frames": 3, "tracked": 3, "mode": "rgbd", "interpolation": {"beta": 0.03}, "per_frame": [)"
+            R"({"timestamp": 0.0, "theta": -1, "inliers": 300, "tracked": true},)"
+            R"({"timestamp": 0.1, "theta": 0.02, "inliers": 280, "tracked": true},)"
+            R"({"timestamp": 0.2, "theta": 0.04, "inliers": 260, "tracked": true}]})");
+  const auto data = loadReportData(plan);
+  ASSERT_EQ(data.size(), 1u);
+  ASSERT_EQ(data[0].runs.size(), 1u);
+  const ReportRun& r = data[0].runs[0];
+  ASSERT_TRUE(r.hasStats) << r.note;
+  ASSERT_EQ(r.theta.size(), 3u);
+  EXPECT_TRUE(std::isnan(r.theta[0]));
+  EXPECT_DOUBLE_EQ(r.theta[1], 0.02);
+  EXPECT_DOUBLE_EQ(r.beta, 0.03);
+}
