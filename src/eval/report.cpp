@@ -198,13 +198,8 @@ std::string svgPlot(const Trajectory& gt, const AteResult& ate, const std::strin
   // The two axes with the largest ground-truth extent (the top view).
   const PlaneAxes plane = planeAxes(gt);
   const int ax = plane.horizontal, ay = plane.vertical;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (const auto& p : gt) {
-    lo = lo.cwiseMin(p.T_wc.t);
-    hi = hi.cwiseMax(p.T_wc.t);
-  }
-  if (gt.empty()) lo = hi = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d& lo = plane.lo;
+  const Eigen::Vector3d& hi = plane.hi;
   const char* names = "xyz";
 
   // Bounds of both trajectories in the chosen plane, equal scale on both axes.

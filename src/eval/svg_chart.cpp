@@ -63,6 +63,8 @@ PlaneAxes planeAxes(const Trajectory& gt) {
   PlaneAxes a;
   a.horizontal = drop == 0 ? 1 : 0;
   a.vertical = drop == 2 ? 1 : 2;
+  a.lo = lo;
+  a.hi = hi;
   return a;
 }
 

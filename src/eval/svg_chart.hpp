@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "io/trajectory.hpp"
 
 namespace interpslam {
@@ -14,9 +16,11 @@ namespace interpslam {
 // & < > " ' as entities: safe in XML/HTML text and in quoted attribute values.
 std::string xmlEscape(const std::string& text);
 
-// The two axes (0 x, 1 y, 2 z) of largest ground-truth extent, in x, y, z order: the top view.
+// The two axes (0 x, 1 y, 2 z) of largest ground-truth extent, in x, y, z order: the top view;
+// lo, hi: the ground truth's bounding box (zero when it is empty).
 struct PlaneAxes {
   int horizontal = 0, vertical = 1;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
 };
 PlaneAxes planeAxes(const Trajectory& groundTruth);
 
