@@ -39,6 +39,17 @@ std::string countText(double v) {
   return v == std::floor(v) ? std::to_string(static_cast<long long>(v)) : fixed(v, 1);
 }
 
+// One per-frame quantity of a run over time since t0 (the theta and inlier plots).
+SvgSeries perFrameSeries(const ReportRun& r, const std::vector<double>& values, double t0, std::string id,
+                         const char* color) {
+  SvgSeries s{r.config, color, std::move(id), {}, {}, 1.2, false};
+  for (std::size_t i = 0; i < r.timestamps.size(); ++i) {
+    s.x.push_back(r.timestamps[i] - t0);
+    s.y.push_back(values[i]);
+  }
+  return s;
+}
+
 const char* configColor(const std::string& config, std::size_t index) {
   if (config == "off") return "#1f77b4";
   if (config == "paper") return "#ff7f0e";
@@ -241,12 +252,7 @@ void sequenceSection(std::ostringstream& h, const CompareResults& res, const Rep
     for (std::size_t k = 0; k < seq.runs.size(); ++k) {
       const ReportRun& r = seq.runs[k];
       if (!r.hasStats) continue;
-      SvgSeries s{r.config, configColor(r.config, k), anchorId(index) + "-theta-" + r.config, {}, {}, 1.2, false};
-      for (std::size_t i = 0; i < r.timestamps.size(); ++i) {
-        s.x.push_back(r.timestamps[i] - t0);
-        s.y.push_back(r.theta[i]);
-      }
-      series.push_back(std::move(s));
+      series.push_back(perFrameSeries(r, r.theta, t0, anchorId(index) + "-theta-" + r.config, configColor(r.config, k)));
       if (std::isfinite(r.beta) &&
           std::none_of(lines.begin(), lines.end(), [&](const SvgHLine& l) { return l.y == r.beta; }))
         lines.push_back({r.beta, "beta " + fixed(r.beta, 4)});
@@ -268,17 +274,13 @@ void sequenceSection(std::ostringstream& h, const CompareResults& res, const Rep
       const ReportRun& r = seq.runs[k];
       if (!r.hasStats) continue;
       const char* color = configColor(r.config, k);
-      SvgSeries s{r.config, color, anchorId(index) + "-inliers-" + r.config, {}, {}, 1.2, false};
+      series.push_back(perFrameSeries(r, r.inliers, t0, anchorId(index) + "-inliers-" + r.config, color));
       SvgMarkers m{r.config + " lost", color, "lost-marker", {}, {}, true};
-      for (std::size_t i = 0; i < r.timestamps.size(); ++i) {
-        s.x.push_back(r.timestamps[i] - t0);
-        s.y.push_back(r.inliers[i]);
+      for (std::size_t i = 0; i < r.timestamps.size(); ++i)
         if (!r.tracked[i]) {
           m.x.push_back(r.timestamps[i] - t0);
           m.y.push_back(std::isfinite(r.inliers[i]) ? r.inliers[i] : 0.0);
         }
-      }
-      series.push_back(std::move(s));
       if (!m.x.empty()) markers.push_back(std::move(m));
     }
     h << "<figure>\n" << svgChart(o, series, markers) << "<figcaption>Crosses: frames where tracking was "
