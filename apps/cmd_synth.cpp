@@ -27,6 +27,7 @@ struct SynthArgs {
   int burstFrames = 0, burstOnset = 40, burstRamp = 0;
   std::string texture = "colourful";
   double roomScale = 1.0;
+  double repeatFacades = 0.0;
   int jpeg = 0;
   std::string layout;
   bool quiet = false;
@@ -71,6 +72,7 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   o.burstRamp = a.burstRamp;
   o.texture = parseRoomTexture(a.texture);
   o.roomScale = a.roomScale;
+  o.repeatFacades = a.repeatFacades;
   o.jpegQuality = a.jpeg;
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
@@ -126,6 +128,10 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
                   "shading, sparse shapes)");
   app->add_option("--room-scale", args->roomScale,
                   "room scenarios: the room's width and length times this, 0.5..4 (default 1: 6 x 5 m)");
+  app->add_option("--repeat-facades", args->repeatFacades,
+                  "street-turns: the buildings along the first street within this many metres of the start "
+                  "reappear, turned half way round, along the third street (the same facades in another place: "
+                  "a false-loop trap); default 0: none");
   app->add_option("--burst-ramp", args->burstRamp,
                   "with --burst-frames: frames over which each burst's rate ramps up (default 0: a sudden onset)");
   app->add_option("--jpeg", args->jpeg,

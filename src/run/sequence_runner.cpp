@@ -290,6 +290,7 @@ RunSummary runSequence(const RunOptions& o) {
                                    {"keyframes_checked", ls.keyFramesChecked},
                                    {"candidates", ls.candidates},
                                    {"rejected_by_geometry", ls.sim3Rejected},
+                                   {"rejected_implausible_correction", ls.implausibleRejected},
                                    {"loops_closed", ls.loops.size() - static_cast<std::size_t>(mapsMerged)},
                                    {"maps_merged", mapsMerged},
                                    {"loops", loops},

@@ -120,6 +120,9 @@ void LoopClosingOptions::validate() const {
   check(essentialGraphMinWeight >= 0, "essentialGraphMinWeight", "at least 0", essentialGraphMinWeight);
   check(essentialGraphIterations >= 1, "essentialGraphIterations", "at least 1", essentialGraphIterations);
   check(globalBundleMaxChi2 > 0, "globalBundleMaxChi2", "positive", globalBundleMaxChi2);
+  check(maxCorrectionDeg > 0 && maxCorrectionDeg <= 180, "maxCorrectionDeg", "in (0, 180]", maxCorrectionDeg);
+  check(maxCandidateTurnDeg > 0 && maxCandidateTurnDeg <= 180, "maxCandidateTurnDeg", "in (0, 180]",
+        maxCandidateTurnDeg);
   check(globalBundleIterations >= 1, "globalBundleIterations", "at least 1", globalBundleIterations);
 }
 
@@ -224,11 +227,11 @@ void LoopClosing::process(KeyFrame* kf) {
     std::vector<KeyFrame*> consistent;
     if (detect(kf, consistent, lock)) {
       consistentCount = consistent.size();
-      found = computeSim3(kf, consistent, loop, lock);
+      found = computeSim3(kf, consistent, loop, /*merging=*/false, lock);
     }
     if (!found && detectMerge(kf, consistent, lock)) {
       consistentCount += consistent.size();
-      found = merge = computeSim3(kf, consistent, loop, lock);
+      found = merge = computeSim3(kf, consistent, loop, /*merging=*/true, lock);
     }
   }
   {
@@ -250,7 +253,8 @@ bool LoopClosing::detect(KeyFrame* kf, std::vector<KeyFrame*>& consistent, const
       kf->id < lastLoopKeyFrameId_ + static_cast<std::uint64_t>(options_.keyFramesAfterLoop))
     return false;
   // the lowest score among the covisible keyframes: a loop must look at least as similar
-  const std::vector<KeyFrame*> candidates = loopCandidatesOf(map_, *kf, lowestCovisibleScore(*kf));
+  const std::vector<KeyFrame*> candidates =
+      loopCandidatesOf(map_, *kf, lowestCovisibleScore(*kf), {}, options_.maxCandidateTurnDeg);
   return consistentCandidates(candidates, groups_, consistent);
 }
 
@@ -303,7 +307,7 @@ bool LoopClosing::consistentCandidates(const std::vector<KeyFrame*>& candidates,
 }
 
 bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candidates, Loop& loop,
-                              const MapReadLock&) {
+                              bool merging, const MapReadLock&) {
   const PinholeCamera& cam = kf->rig->camera;
   BowMatchOptions bo;
   bo.nnRatio = options_.bowRatio;
@@ -390,6 +394,11 @@ bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candid
     loop = Loop{};
     loop.loopKF = cand;
     loop.Scw = S12 * Similarity(cand->T_cw);
+    if (!merging && rotationAngle(loop.Scw.R * kf->T_cw.R.transpose()) * 180.0 / M_PI > options_.maxCorrectionDeg) {
+      std::lock_guard lock(statsMutex_);
+      stats_.implausibleRejected++;
+      continue;  // the same appearance in another place
+    }
     std::set<MapPoint*, ById> seen;
     std::vector<KeyFrame*> neighbourhood{cand};
     for (KeyFrame* n : cand->ordered)

@@ -59,6 +59,16 @@ struct LoopClosingOptions {
   // the correction exceeds this (5.5 pixels at level 0, five times the 95% bound), and those behind the camera (this
   // project's; ORB-SLAM2 keeps them all).
   double globalBundleMaxChi2 = 30.0;
+  // A loop (not a merge) whose correction would turn the keyframe by more than this many degrees
+  // is refused (this project's; ORB-SLAM2 has no such check): the drift of visual odometry between
+  // two visits of a place is a few degrees, while the same facades seen in another place (repeated
+  // buildings, a chain store) pass every appearance and geometry test with a correction of tens of
+  // degrees or more (measured: 120 and 138 degrees, README "Loop closing"). 180: no check.
+  double maxCorrectionDeg = 30.0;
+  // ... and before that, no keyframe is a loop candidate whose orientation in the map differs from
+  // the keyframe's by more than this (ORB features match across 30-40 degrees of viewpoint at
+  // most, plus the drift). 180: no limit.
+  double maxCandidateTurnDeg = 60.0;
   std::uint64_t seed = 0;  // RANSAC
   // Throws Error naming the option (LoopClosingOptions::<field>).
   void validate() const;
@@ -79,6 +89,7 @@ struct LoopClosingStats {
   std::uint64_t keyFramesChecked = 0;   // keyframes checked for a loop
   std::uint64_t candidates = 0;         // consistent candidates found
   std::uint64_t sim3Rejected = 0;       // detections whose candidates all failed the geometry
+  std::uint64_t implausibleRejected = 0;  // candidates through the geometry refused for their correction (maxCorrectionDeg)
   std::vector<LoopRecord> loops;        // loops closed
   std::uint64_t globalBundleAdjustments = 0, globalBundleAborted = 0;
   double detectMs = 0, correctMs = 0, globalBundleMs = 0;
@@ -115,7 +126,9 @@ class LoopClosing {
   // ORB-SLAM2's consistency rule over the groups of the keyframes before (updated).
   bool consistentCandidates(const std::vector<KeyFrame*>& candidates, std::vector<ConsistentGroup>& groups,
                             std::vector<KeyFrame*>& consistent) const;
-  bool computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candidates, Loop& loop, const MapReadLock& lock);
+  // merging: the candidates are in an archived map (any correction is plausible)
+  bool computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candidates, Loop& loop, bool merging,
+                   const MapReadLock& lock);
   // merge: loop.loopKF is in an archived map, which moves into the active map first.
   void correct(KeyFrame* kf, Loop& loop, bool merge);
   void startGlobalBundleAdjustment(std::uint64_t loopIndex);

@@ -4,6 +4,8 @@
 #include <map>
 #include <set>
 
+#include "geometry/se3.hpp"
+
 namespace interpslam {
 
 namespace {
@@ -73,9 +75,12 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
 }
 
 std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
-                                        const PlaceQueryOptions& options) {
+                                        const PlaceQueryOptions& options, double maxTurnDeg) {
   std::set<const KeyFrame*> exclude{&kf};
   for (const auto& [n, w] : kf.connections) exclude.insert(n);
+  if (maxTurnDeg < 180.0)
+    for (const KeyFrame* k : map.keyFrames())
+      if (rotationAngle(k->T_cw.R * kf.T_cw.R.transpose()) * 180.0 / M_PI > maxTurnDeg) exclude.insert(k);
   return candidatesOf(map, map.placeIndex(), kf.bow, exclude, minScore, options);
 }
 

@@ -24,9 +24,11 @@ std::vector<KeyFrame*> relocalizationCandidatesOf(const Map& map, const BowVecto
 
 // Keyframes that may close a loop with kf (ORB-SLAM2's DetectLoopCandidates): as above for kf's
 // vector, but never kf or a keyframe connected to it in the covisibility graph, and only keyframes
-// scoring at least minScore (the lowest score of kf's connected keyframes) start a group.
+// scoring at least minScore (the lowest score of kf's connected keyframes) start a group; and
+// none whose orientation (as the map has it) differs from kf's by more than maxTurnDeg (the same
+// appearance seen in another place, heading elsewhere; 180: no limit).
 std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
-                                        const PlaceQueryOptions& options = {});
+                                        const PlaceQueryOptions& options = {}, double maxTurnDeg = 180.0);
 
 // Keyframes of archived maps (Map::archive, Map::archiveIndex) that may see what kf sees, by the
 // same rules as loopCandidatesOf (nothing to exclude: no archived keyframe is connected to kf).

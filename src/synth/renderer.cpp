@@ -112,8 +112,8 @@ void Renderer::render(const SE3& T_wc, const PinholeCamera& cam, cv::Mat* colour
             if (!crow) continue;
             const Quad& q = scene.quads[bestQ];
             const Material& m = q.material;
-            const double pu = o[q.uAxis] + best * d[q.uAxis];
-            const double pv = o[q.vAxis] + best * d[q.vAxis];
+            const double pu = (m.flipU ? -1 : 1) * (o[q.uAxis] + best * d[q.uAxis]);
+            const double pv = (m.flipV ? -1 : 1) * (o[q.vAxis] + best * d[q.vAxis]);
             double tu = pu * m.texelsPerMetre + m.offsetU, tv = pv * m.texelsPerMetre + m.offsetV;
             if (m.swapUV) std::swap(tu, tv);
             const double cosInc = std::max(std::abs(d[q.axis]) / d.norm(), 0.2);

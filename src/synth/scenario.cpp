@@ -245,6 +245,10 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
                 "must be in 0.5..4 (times the 6 x 5 m room)");
   requireOption(o.roomScale == 1.0 || kind != ScenarioKind::StreetTurns, "--room-scale",
                 "applies to the room scenarios only");
+  requireOption(std::isfinite(o.repeatFacades) && o.repeatFacades >= 0 && o.repeatFacades <= 1000,
+                "--repeat-facades", "must be in 0..1000 metres");
+  requireOption(o.repeatFacades == 0 || kind == ScenarioKind::StreetTurns, "--repeat-facades",
+                "applies to the street-turns scenario only");
   const bool sustained = o.burstFrames > 0;
   requireOption(!sustained || kind == ScenarioKind::Spin, "--burst-frames", "applies to the spin scenario only");
   requireOption(sustained || (o.burstOnset == 40 && o.burstRamp == 0), o.burstRamp ? "--burst-ramp" : "--burst-onset",
@@ -298,8 +302,12 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   room.xMax *= o.roomScale;
   room.zMin *= o.roomScale;
   room.zMax *= o.roomScale;
-  scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streetLayoutFor(motion_))
-                                                : buildRoomScene(o.seed, room));
+  StreetLayout streets;
+  if (street) {
+    streets = streetLayoutFor(motion_);
+    streets.repeatZ = o.repeatFacades;
+  }
+  scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streets) : buildRoomScene(o.seed, room));
 }
 
 SE3 Scenario::scriptPose(double s) const {

@@ -77,6 +77,10 @@ struct ScenarioOptions {
   // 1..100: each frame's colour image passes through JPEG at this quality (the blocking and ringing
   // of recompressed RGB, as TUM's JPEG-recompressed sequences have); 0: none (lossless frames)
   int jpegQuality = 0;
+  // street-turns only: the buildings along the first street whose middles lie within this many
+  // metres of the start reappear, turned half way round, along the third street (a false-loop
+  // trap: the same facades in another place; StreetLayout::repeatZ). 0: none.
+  double repeatFacades = 0.0;
 };
 
 // "colourful" | "plain" (the room texture styles a scenario can use)

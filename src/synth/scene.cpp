@@ -215,8 +215,66 @@ Scene buildRoomScene(std::uint64_t seed, const RoomLayout& L) {
   return scene;
 }
 
+namespace {
+
+struct Building {
+  double x0, x1, z0, z1;        // footprint
+  std::size_t first, end;       // its quads in Scene::quads
+};
+
+// The quad turned half way round about the vertical line x = cx, z = cz, looking the same.
+Quad turnedHalfway(const Quad& q, double cx, double cz) {
+  Quad t = q;
+  const double centre[3] = {cx, 0.0, cz};
+  if (q.axis != 1) {
+    t.plane = 2 * centre[q.axis] - q.plane;
+    t.facing = -q.facing;
+  }
+  auto turnAxis = [&](int axis, double& lo, double& hi, bool& flip, float& offset, float& macroOffset) {
+    if (axis == 1) return;  // vertical: unchanged
+    const double c = centre[axis], sign = flip ? -1.0 : 1.0;
+    const double l = 2 * c - hi, h = 2 * c - lo;
+    lo = l;
+    hi = h;
+    // texture coordinate (sign * u) * texelsPerMetre + offset, with u -> 2c - u and the sign flipped
+    offset += static_cast<float>(2 * c * sign * t.material.texelsPerMetre);
+    macroOffset += static_cast<float>(2 * c * sign * t.material.macroTexelsPerMetre);
+    flip = !flip;
+  };
+  turnAxis(q.uAxis, t.uMin, t.uMax, t.material.flipU, t.material.offsetU, t.material.macroOffsetU);
+  turnAxis(q.vAxis, t.vMin, t.vMax, t.material.flipV, t.material.offsetV, t.material.macroOffsetV);
+  return t;
+}
+
+// StreetLayout::repeatZ: the buildings along x = roadX[1] near z = 0, turned half way round about
+// the block's centre onto the street x = roadX[3], replacing what stood there.
+void repeatFacades(Scene& scene, const std::vector<Building>& buildings, const StreetLayout& L) {
+  const double road = L.roadX[1], cx = L.roadX[2], cz = L.roadZ[2], hw = L.roadHalfWidth;
+  std::vector<Building> sources, targets;
+  for (const Building& b : buildings) {
+    const double gap = std::max(b.x0 - (road + hw), (road - hw) - b.x1);  // from the road's edge
+    if (gap < 5.0 && std::abs(0.5 * (b.z0 + b.z1)) < L.repeatZ) sources.push_back(b);
+  }
+  std::vector<char> drop(scene.quads.size(), 0);
+  for (const Building& b : buildings)
+    for (const Building& s : sources) {
+      const double x0 = 2 * cx - s.x1, x1 = 2 * cx - s.x0, z0 = 2 * cz - s.z1, z1 = 2 * cz - s.z0;
+      if (b.x0 < x1 + 1 && b.x1 > x0 - 1 && b.z0 < z1 + 1 && b.z1 > z0 - 1)
+        std::fill(drop.begin() + static_cast<std::ptrdiff_t>(b.first), drop.begin() + static_cast<std::ptrdiff_t>(b.end), 1);
+    }
+  std::vector<Quad> kept;
+  for (std::size_t i = 0; i < scene.quads.size(); ++i)
+    if (!drop[i]) kept.push_back(scene.quads[i]);
+  for (const Building& s : sources)
+    for (std::size_t i = s.first; i < s.end; ++i) kept.push_back(turnedHalfway(scene.quads[i], cx, cz));
+  scene.quads = std::move(kept);
+}
+
+}  // namespace
+
 Scene buildStreetScene(std::uint64_t seed, const StreetLayout& L) {
   Scene scene;
+  std::vector<Building> buildings;
   constexpr int kFacades = 16, kGround = 8;
   auto facades = generateBank(seed, kFacades, 512, TextureStyle::Colourful, 2);
   auto ground = generateBank(seed, kGround, 512, TextureStyle::Muted, 3);
@@ -267,9 +325,12 @@ Scene buildStreetScene(std::uint64_t seed, const StreetLayout& L) {
           bz1 -= rng.chance(0.3) ? rng.uniform(0.0, 2.0) : 0.0;
           if (bx1 - bx0 < 2 || bz1 - bz0 < 2) continue;
           double h = rng.chance(0.2) ? rng.uniform(20, 40) : rng.uniform(6, 20);
+          const std::size_t first = scene.quads.size();
           addBox(scene, rng, facadeStyle, Eigen::Vector3d(bx0, L.groundY - h, bz0), Eigen::Vector3d(bx1, L.groundY, bz1));
+          buildings.push_back({bx0, bx1, bz0, bz1, first, scene.quads.size()});
         }
     }
+  if (L.repeatZ > 0) repeatFacades(scene, buildings, L);
   return scene;
 }
 

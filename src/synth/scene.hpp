@@ -27,6 +27,9 @@ struct Material {
   float macroTexelsPerMetre = 10.0f;  // scale of the brightness modulation
   float macroOffsetU = 0.0f, macroOffsetV = 0.0f;
   float macroStrength = 0.35f;  // 0: none; brightness factor is 1 + strength * (macro - 0.5) * 2
+  // the world coordinate along u (v) enters negated: a copy of a quad turned half way round keeps
+  // its look (buildStreetScene's repeated facades)
+  bool flipU = false, flipV = false;
 };
 
 struct Quad {
@@ -115,6 +118,12 @@ struct StreetLayout {
   double roadHalfWidth = 8.0;
   double groundY = 1.65;
   double minX = -100, maxX = 100, minZ = -100, maxZ = 100;
+  // Repeated facades (a false-loop trap): the buildings along the street x = roadX[1] whose
+  // middles lie within repeatZ of z = 0 are copied, turned half way round about the block's centre
+  // (roadX[2], roadZ[2]), onto the opposite street x = roadX[3], replacing the buildings there: a
+  // camera driving that street sees the same facades, in the same order, in a different place with
+  // different surroundings. Textures, patches and shading are copied exactly. 0: none.
+  double repeatZ = 0.0;
 };
 Scene buildStreetScene(std::uint64_t seed, const StreetLayout& layout);
 

@@ -482,10 +482,14 @@ struct StreetRun {
   double pathMetres = 0;
 };
 
+// repeatFacades: ScenarioOptions::repeatFacades; loop: loop closing's options (enabled is set
+// from loopClosing)
 StreetRun driveStreets(int frames, std::uint64_t seed, bool loopClosing,
-                       const std::shared_ptr<const Vocabulary>& vocabulary) {
+                       const std::shared_ptr<const Vocabulary>& vocabulary, double repeatFacades = 0,
+                       LoopClosingOptions loop = {}) {
   ScenarioOptions so;
   so.frames = frames;
+  so.repeatFacades = repeatFacades;
   so.width = 620;
   so.height = 188;
   so.noiseSigma = 1.0;
@@ -495,6 +499,7 @@ StreetRun driveStreets(int frames, std::uint64_t seed, bool loopClosing,
   o.rgbd = false;
   o.sequential = true;
   o.vocabulary = vocabulary;
+  o.loop = loop;
   o.loop.enabled = loopClosing;
   System system(settingsFor(sc), o);
   StreetRun run;
@@ -545,6 +550,35 @@ TEST(SlamE2E, ADriveThatNeverComesBackClosesNoLoop) {
   EXPECT_TRUE(run.loops.loops.empty()) << run.loops.loops.size() << " false loop(s), the first between keyframes at "
                                        << run.loops.loops.front().timestamp << " s and "
                                        << run.loops.loops.front().loopTimestamp << " s";
+}
+
+TEST(SlamE2E, TheSameFacadesInAnotherPlaceCloseNoFalseLoop) {
+  // The buildings within 30 m of the start reappear, turned half way round, along the third street
+  // (ScenarioOptions::repeatFacades): driving it, the camera sees the start's facades, in the same
+  // order, 77 m away and heading the other way. Without the plausibility checks that fools every
+  // appearance and geometry test (measured: two loops with corrections of 138 and 120 degrees
+  // before the camera is back); with them the lap closes only its true loop, with the start.
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  LoopClosingOptions unchecked;
+  unchecked.maxCorrectionDeg = 180;
+  unchecked.maxCandidateTurnDeg = 180;
+  const StreetRun fooled = driveStreets(240, 2, true, vocabulary, 30.0, unchecked);
+  ASSERT_FALSE(fooled.loops.loops.empty()) << "the repeated facades no longer look like the start: the test proves nothing";
+  EXPECT_GT(fooled.loops.loops.front().correctionDeg, 90.0);
+
+  const StreetRun run = driveStreets(400, 2, true, vocabulary, 30.0);
+  ASSERT_FALSE(run.loops.loops.empty()) << "the true loop did not close";
+  for (const LoopRecord& loop : run.loops.loops) {
+    EXPECT_GT(loop.timestamp, 35.0) << "a loop closed at " << loop.timestamp << " s, before the camera came back";
+    EXPECT_LT(loop.loopTimestamp, 3.0) << "a loop with a keyframe at " << loop.loopTimestamp << " s, not at the start";
+    EXPECT_LT(loop.correctionDeg, 10.0);
+  }
+  EXPECT_GE(run.tracked, 390u);
+  // measured 0.24 m (Sim3), 2.29 m with only the correction check (the true loop's candidates lost
+  // to the copies' before the geometry)
+  const double ate = computeAte(run.groundTruth, run.estimate, AlignMode::Sim3).stats.rmse;
+  EXPECT_LT(ate, 0.6) << "ATE rmse " << ate << " m";
 }
 
 TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {

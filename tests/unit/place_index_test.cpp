@@ -136,6 +136,17 @@ TEST(PlaceIndex, LoopCandidatesAreNeitherTheKeyFrameNorItsCovisiblesAndScoreAtLe
   current->eraseConnection(old1);
   // no keyframe scores above 1: nothing is a candidate
   EXPECT_TRUE(loopCandidatesOf(map, *current, 1.01).empty());
+  // the old view of place 1 as seen heading the other way (the same facades in another place):
+  // no candidate within a 60-degree turn, still one without the limit
+  const SE3 facing = old1->T_cw;
+  Eigen::Matrix3d half;
+  half << -1, 0, 0, 0, 1, 0, 0, 0, -1;
+  old1->T_cw = SE3(facing.R * half, facing.t);
+  for (KeyFrame* k : loopCandidatesOf(map, *current, 0.0, {}, 60.0)) EXPECT_NE(k, old1);
+  ASSERT_FALSE(loopCandidatesOf(map, *current, 0.0, {}, 180.0).empty());
+  EXPECT_EQ(loopCandidatesOf(map, *current, 0.0, {}, 180.0).front(), old1);
+  old1->T_cw = facing;
+  EXPECT_EQ(loopCandidatesOf(map, *current, 0.0, {}, 60.0).front(), old1);
   (void)place0;
   (void)place2;
 }

@@ -44,6 +44,14 @@ TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
   }
   {
     SystemOptions o;
+    o.loop.maxCorrectionDeg = 0;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LoopClosingOptions::maxCorrectionDeg"), std::string::npos);
+    o.loop.maxCorrectionDeg = 30;
+    o.loop.maxCandidateTurnDeg = 181;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LoopClosingOptions::maxCandidateTurnDeg"), std::string::npos);
+  }
+  {
+    SystemOptions o;
     o.mapping.synthesizedObservationWeight = 0;
     EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMappingOptions::synthesizedObservationWeight"),
               std::string::npos);

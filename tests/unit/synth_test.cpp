@@ -838,3 +838,47 @@ TEST(SynthCli, RpyWritesTumLayout) {
   Scenario sc(ScenarioKind::Rpy, o);
   for (int i = 0; i < 10; ++i) expectSamePose(gt[i].T_wc, sc.poseAt(i), 1e-6);
 }
+
+TEST(SynthScenario, RepeatedFacadesLookTheSameFromTheTurnedPlace) {
+  // --repeat-facades: the buildings near the start, turned half way round about the block's centre
+  // onto the third street. A camera on the first street and the camera turned with them see the
+  // same near facades (exactly: textures, patches and shading are copied), the far views differ.
+  ScenarioOptions o;
+  o.width = 320;
+  o.height = 120;
+  o.repeatFacades = 30;
+  const Scenario repeated(ScenarioKind::StreetTurns, o);
+  o.repeatFacades = 0;
+  const Scenario plain(ScenarioKind::StreetTurns, o);
+  // the block's centre: the middle of the lap's extent (its straights are the extremes)
+  Eigen::Vector3d lo = repeated.poseAt(0).t, hi = lo;
+  for (int i = 1; i < repeated.frames(); ++i) {
+    lo = lo.cwiseMin(repeated.poseAt(i).t);
+    hi = hi.cwiseMax(repeated.poseAt(i).t);
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  Eigen::Matrix3d half;  // half a turn about the vertical (y) axis
+  half << -1, 0, 0, 0, 1, 0, 0, 0, -1;
+  const SE3 here = repeated.poseAt(15);
+  const SE3 there(half * here.R, half * (here.t - centre) + centre);
+  auto sideDifference = [&](const Scenario& sc) {
+    Renderer renderer(sc.scene());
+    const RenderedImage a = renderer.renderImage(here, sc.camera());
+    const RenderedImage b = renderer.renderImage(there, sc.camera());
+    const cv::Rect left(0, 0, 25, 80), right(295, 0, 25, 80);  // the nearest facades, above the ground
+    cv::Mat d;
+    cv::absdiff(a.grey, b.grey, d);
+    return std::max(cv::mean(d(left))[0], cv::mean(d(right))[0]);
+  };
+  EXPECT_LT(sideDifference(repeated), 1.0);
+  EXPECT_GT(sideDifference(plain), 15.0);
+  // and the copies stand in another place with other surroundings: the views differ as a whole
+  Renderer renderer(repeated.scene());
+  cv::Mat d;
+  cv::absdiff(renderer.renderImage(here, repeated.camera()).grey, renderer.renderImage(there, repeated.camera()).grey, d);
+  EXPECT_GT(cv::mean(d(cv::Rect(120, 0, 80, 60)))[0], 5.0) << "the far view (upper middle) is the same too";
+  o.repeatFacades = -1;
+  EXPECT_THROW(Scenario(ScenarioKind::StreetTurns, o), Error);
+  o.repeatFacades = 30;
+  EXPECT_THROW(Scenario(ScenarioKind::Pioneer, o), Error);  // the street scenario's
+}
