@@ -27,6 +27,8 @@ struct CompareArgs {
   std::string out;
   std::string emitJobs;
   std::string collect;
+  std::string preset;
+  std::string dataRoot;
   bool quiet = false;
   std::vector<std::string> runArgs;
 };
@@ -79,7 +81,7 @@ int printCollected(const ComparePlan& plan) {
 int runCompare(const CompareArgs& a, const CLI::App& app) {
   if (!a.collect.empty()) {
     for (const char* o : {"--dataset", "--out", "--emit-jobs", "--configs", "--repeat", "--settings",
-                          "--interpolator", "--threaded", "--seed", "--jobs"})
+                          "--interpolator", "--threaded", "--seed", "--jobs", "--preset", "--data-root"})
       if (app.count(o)) throw Error(std::string("--collect: takes the output folder only, not ") + o);
     if (!a.runArgs.empty()) throw Error("--collect: takes no arguments for run");
     return printCollected(readPlan(a.collect));
@@ -89,6 +91,26 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   CompareOptions o;
   for (const auto& d : a.datasets) o.datasets.emplace_back(d);
   o.configs = parseConfigList(a.configs);
+  std::vector<std::string> presetRunArgs;
+  if (!a.preset.empty() || app.count("--data-root")) {
+    if (a.preset.empty()) throw Error("--data-root: needs --preset paper-kitti|paper-tum");
+    if (!a.datasets.empty()) throw Error("--preset: takes its sequences from --data-root, not --dataset");
+    const PresetSelection sel = selectPreset(a.preset, a.dataRoot);
+    for (const PresetSequence& s : sel.found) {
+      o.datasets.push_back(s.dataset);
+      o.extras.push_back({s.name, s.settings, s.groundTruth, s.published});
+    }
+    if (!app.count("--configs")) o.configs = sel.configs;
+    presetRunArgs = sel.runArgs;
+    for (const auto& r : a.runArgs)
+      if (r.rfind("--beta", 0) == 0) presetRunArgs.clear();  // the user's beta instead of the paper's
+    if (!sel.missing.empty() && !a.quiet) {
+      std::string names;
+      for (const auto& m : sel.missing) names += (names.empty() ? "" : ", ") + m;
+      std::fprintf(stderr, "interpslam compare: %s: %zu of its sequences found under %s; not there: %s\n",
+                   a.preset.c_str(), sel.found.size(), a.dataRoot.c_str(), names.c_str());
+    }
+  }
   o.interpolator = a.interpolator;
   o.repeat = a.repeat;
   o.jobs = a.jobs;
@@ -97,7 +119,8 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   o.settings = a.settings;
   o.out = a.out;
   o.quiet = a.quiet;
-  o.runArgs = a.runArgs;
+  o.runArgs = presetRunArgs;
+  o.runArgs.insert(o.runArgs.end(), a.runArgs.begin(), a.runArgs.end());
   checkRunArgs(o.runArgs);
   if (!a.emitJobs.empty()) {
     const auto folder = std::filesystem::absolute(a.emitJobs).parent_path();
@@ -169,6 +192,14 @@ void addCompareCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--collect", a->collect,
                   "Build the results of the finished runs in OUT (after --emit-jobs)")
       ->type_name("OUT");
+  app->add_option("--preset", a->preset,
+                  "The paper's experiments: paper-kitti (KITTI odometry 00-10, monocular, config/KITTI*.yaml) or "
+                  "paper-tum (the eight TUM RGB-D sequences of its Table II, config/TUM1-3.yaml), with off, paper "
+                  "and adaptive at beta 0.03 and the paper's published ATE beside ours; the sequences come from "
+                  "--data-root");
+  app->add_option("--data-root", a->dataRoot,
+                  "With --preset: the folder holding the sequences in their published layouts (KITTI: "
+                  "sequences/NN and poses/NN.txt; TUM: rgbd_dataset_freiburg1_360 ...); missing ones are listed");
   app->add_flag("--quiet", a->quiet, "No progress line");
   app->add_option("run-args", a->runArgs, "After --: arguments for every `interpslam run`");
   cmds.push_back({app, [a, app] { return runCompare(*a, *app); }});

@@ -188,14 +188,20 @@ ComparePlan planComparison(const CompareOptions& o) {
   if (!o.settings.empty() && !fs::is_regular_file(o.settings))
     throw Error("--settings: " + o.settings.string() + ": file not found");
 
+  if (!o.extras.empty() && o.extras.size() != o.datasets.size())
+    throw Error("compare: the datasets' extras do not match the datasets");
   ComparePlan plan;
   plan.out = absolutePath(o.out);
   plan.configs = o.configs;
   plan.repeat = o.repeat;
-  const std::vector<std::string> names = sequenceNames(o.datasets);
+  std::vector<std::string> names = sequenceNames(o.datasets);
+  for (std::size_t i = 0; i < o.extras.size(); ++i)
+    if (!o.extras[i].name.empty()) names[i] = o.extras[i].name;
   for (std::size_t i = 0; i < o.datasets.size(); ++i) {
+    const DatasetExtras extras = o.extras.empty() ? DatasetExtras{} : o.extras[i];
     CompareSequence s;
     s.name = names[i];
+    s.published = extras.published;
     s.dataset = absolutePath(o.datasets[i]);
     std::unique_ptr<DatasetReader> reader;
     try {
@@ -203,15 +209,18 @@ ComparePlan planComparison(const CompareOptions& o) {
     } catch (const Error& e) {
       throw Error(std::string("--dataset: ") + e.what());
     }
-    if (fs::is_regular_file(s.dataset / "settings.yaml"))
+    if (!extras.settings.empty())
+      s.settings = absolutePath(extras.settings);
+    else if (fs::is_regular_file(s.dataset / "settings.yaml"))
       s.settings = s.dataset / "settings.yaml";
     else if (!o.settings.empty())
       s.settings = absolutePath(o.settings);
     else
       throw Error("sequence '" + s.name + "' (" + s.dataset.string() +
                   "): no settings.yaml in the dataset folder and no --settings FILE");
-    if (reader->groundTruthPath()) {
-      s.groundTruth = absolutePath(*reader->groundTruthPath());
+    const std::optional<fs::path> gtPath = extras.groundTruth ? extras.groundTruth : reader->groundTruthPath();
+    if (gtPath) {
+      s.groundTruth = absolutePath(*gtPath);
       s.groundTruthFormat = reader->format() == DatasetFormat::Kitti   ? "kitti"
                             : reader->format() == DatasetFormat::Euroc ? "euroc"
                                                                        : "tum";
@@ -250,10 +259,58 @@ ComparePlan planComparison(const CompareOptions& o) {
   return plan;
 }
 
+namespace {
+
+json publishedJson(const std::vector<PublishedResult>& published) {
+  json a = json::array();
+  for (const auto& p : published)
+    a.push_back({{"label", p.label}, {"ate_rmse", p.ateRmse ? json(*p.ateRmse) : json(nullptr)}, {"in_table", p.inTable}});
+  return a;
+}
+
+std::vector<PublishedResult> publishedFromJson(const json& a) {
+  std::vector<PublishedResult> out;
+  for (const auto& p : a) {
+    PublishedResult r;
+    r.label = p.at("label").get<std::string>();
+    if (!p.at("ate_rmse").is_null()) r.ateRmse = p.at("ate_rmse").get<double>();
+    r.inTable = p.at("in_table").get<bool>();
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// The text of a published cell: "0.3077", "-" (lost track), "" (not in the table).
+std::string publishedText(const PublishedResult& p) {
+  if (!p.inTable) return "";
+  if (!p.ateRmse) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", *p.ateRmse);
+  return buf;
+}
+
+// The published columns' labels, in order of first appearance over the rows.
+std::vector<std::string> publishedLabels(const CompareResults& res) {
+  std::vector<std::string> labels;
+  for (const auto& row : res.rows)
+    for (const auto& p : row.published)
+      if (std::find(labels.begin(), labels.end(), p.label) == labels.end()) labels.push_back(p.label);
+  return labels;
+}
+
+const PublishedResult* publishedFor(const CompareRow& row, const std::string& label) {
+  for (const auto& p : row.published)
+    if (p.label == label) return &p;
+  return nullptr;
+}
+
+}  // namespace
+
 void writePlan(const ComparePlan& plan) {
   json seqs = json::array();
   for (const auto& s : plan.sequences)
     seqs.push_back({{"name", s.name},
+                    {"published", publishedJson(s.published)},
                     {"dataset", s.dataset.string()},
                     {"settings", s.settings.string()},
                     {"ground_truth", s.groundTruth ? json(s.groundTruth->string()) : json(nullptr)},
@@ -302,6 +359,7 @@ ComparePlan readPlan(const fs::path& out) {
       }
       if (!s.at("ground_truth_times").is_null())
         c.groundTruthTimes = s.at("ground_truth_times").get<std::string>();
+      if (s.contains("published")) c.published = publishedFromJson(s.at("published"));
       index[c.name] = plan.sequences.size();
       plan.sequences.push_back(std::move(c));
     }
@@ -581,6 +639,7 @@ CompareResults evaluatePlan(const ComparePlan& plan) {
     CompareRow row;
     row.sequence = seq.name;
     row.hasGroundTruth = seq.groundTruth.has_value();
+    row.published = seq.published;
     for (const auto& config : plan.configs) {
       CompareCell cell;
       cell.config = config;
@@ -624,10 +683,12 @@ std::string formatAteCell(const CompareCell& cell, bool hasGroundTruth, int repe
 
 std::string formatTableMarkdown(const CompareResults& res) {
   std::ostringstream os;
+  const std::vector<std::string> labels = publishedLabels(res);
   os << "## ATE rmse (m)\n\n| sequence |";
   for (const auto& c : res.configs) os << " " << c << " |";
+  for (const auto& l : labels) os << " " << markdownEscape(l) << " |";
   os << "\n|---|";
-  for (std::size_t i = 0; i < res.configs.size(); ++i) os << "---:|";
+  for (std::size_t i = 0; i < res.configs.size() + labels.size(); ++i) os << "---:|";
   os << "\n";
   std::vector<std::string> noGt;
   for (const auto& row : res.rows) {
@@ -643,6 +704,10 @@ std::string formatTableMarkdown(const CompareResults& res) {
       const bool bold = a && best && fixed(a->median, 4) == fixed(*best, 4);
       os << " " << (bold ? "**" + text + "**" : text) << " |";
     }
+    for (const auto& l : labels) {
+      const PublishedResult* p = publishedFor(row, l);
+      os << " " << (p ? publishedText(*p) : "") << " |";
+    }
     os << "\n";
   }
   char pct[16];
@@ -653,6 +718,9 @@ std::string formatTableMarkdown(const CompareResults& res) {
        << "]: only k repeats kept tracking";
   os << ". **Bold**: the best of the row. `-`: tracking lost for good (fewer than " << pct
      << " of the frames tracked, or no pose matched to the ground truth).";
+  if (!labels.empty())
+    os << " The paper's columns are its published numbers (config/paper-tables.csv; `-`: it lost track; empty: "
+          "not in its table), measured on the full sequences on the paper's machine; ours are this run's.";
   if (!noGt.empty()) {
     os << " No ground truth for ";
     for (std::size_t i = 0; i < noGt.size(); ++i) os << (i ? ", " : "") << markdownEscape(noGt[i]);
@@ -681,8 +749,10 @@ std::string formatTableMarkdown(const CompareResults& res) {
 
 std::string resultsCsv(const CompareResults& res) {
   std::ostringstream os;
+  const bool withPublished = !publishedLabels(res).empty();
   os << "sequence,config,status,runs,usable,ate_rmse_median,ate_rmse_min,ate_rmse_max,tracked_pct,resets,"
-        "synthesized,tracking_ms_per_frame,interpolation_ms_per_frame,cell\n";
+        "synthesized,tracking_ms_per_frame,interpolation_ms_per_frame,cell"
+     << (withPublished ? ",published" : "") << "\n";
   for (const auto& row : res.rows)
     for (const auto& cell : row.cells) {
       const auto ate = cellAte(cell);
@@ -698,7 +768,15 @@ std::string resultsCsv(const CompareResults& res) {
          << csvNumber(any ? std::optional(s.synthesized.median) : std::nullopt, 1) << ","
          << csvNumber(any ? std::optional(s.trackingMs.median) : std::nullopt, 3) << ","
          << csvNumber(any ? std::optional(s.interpolationMs.median) : std::nullopt, 3) << ","
-         << csvField(formatAteCell(cell, row.hasGroundTruth, res.repeat)) << "\n";
+         << csvField(formatAteCell(cell, row.hasGroundTruth, res.repeat));
+      if (withPublished) {
+        // a preset's published results: "paper ORB-SLAM2 0.3077; paper InterpolationSLAM 0.3545"
+        std::string published;
+        for (const auto& p : row.published)
+          if (p.inTable) published += (published.empty() ? "" : "; ") + p.label + " " + publishedText(p);
+        os << "," << csvField(published);
+      }
+      os << "\n";
     }
   return os.str();
 }
@@ -739,7 +817,10 @@ std::string resultsJson(const CompareResults& res) {
           {"interpolation_ms_per_frame", any ? spreadJson(s.interpolationMs) : json(nullptr)},
           {"runs", runs}};
     }
-    seqs.push_back({{"name", row.sequence}, {"ground_truth", row.hasGroundTruth}, {"cells", cells}});
+    seqs.push_back({{"name", row.sequence},
+                    {"ground_truth", row.hasGroundTruth},
+                    {"published", publishedJson(row.published)},
+                    {"cells", cells}});
   }
   const json j = {{"configs", res.configs},
                   {"repeat", res.repeat},

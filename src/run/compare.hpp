@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "run/compare_preset.hpp"
+
 namespace interpslam {
 
 // A run that tracked fewer than this fraction of its frames lost tracking for good: its ATE
@@ -35,8 +37,17 @@ inline constexpr double kMinTrackedFraction = 0.5;
 // succeeded; bad input is 2 (interpslam::Error).
 inline constexpr int kCompareSomeRunsFailed = 3;
 
+// What a preset (run/compare_preset.hpp) knows of a dataset beyond its folder.
+struct DatasetExtras {
+  std::string name;                                  // the row's name ("" : the folder's)
+  std::filesystem::path settings;                    // "" : settings.yaml in the folder, else --settings
+  std::optional<std::filesystem::path> groundTruth;  // where the dataset reader would not look
+  std::vector<PublishedResult> published;            // columns beside ours
+};
+
 struct CompareOptions {
   std::vector<std::filesystem::path> datasets;
+  std::vector<DatasetExtras> extras;  // empty, or one per dataset
   std::vector<std::string> configs = {"off", "paper", "always", "adaptive"};
   std::string interpolator;  // "" : run's default (settings, else flow)
   int repeat = 1;
@@ -60,6 +71,7 @@ struct CompareSequence {
   std::optional<std::filesystem::path> groundTruth;
   std::string groundTruthFormat;           // tum | kitti | euroc
   std::filesystem::path groundTruthTimes;  // kitti: times.txt
+  std::vector<PublishedResult> published;  // a preset's published results for the sequence
 };
 
 struct CompareRun {
@@ -147,6 +159,7 @@ struct CompareRow {
   std::string sequence;
   bool hasGroundTruth = true;
   std::vector<CompareCell> cells;  // in the plan's config order
+  std::vector<PublishedResult> published;  // columns after ours (a preset's)
 };
 struct CompareResults {
   std::vector<std::string> configs;

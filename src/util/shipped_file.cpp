@@ -8,22 +8,31 @@ namespace interpslam {
 
 namespace fs = std::filesystem;
 
-std::string findShippedFile(const std::string& name) {
+namespace {
+
+std::string findIn(const std::string& folder, const char* envVar, const std::string& name) {
   std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("INTERPSLAM_MODEL_DIR")) dirs.emplace_back(env);
+  if (const char* env = std::getenv(envVar)) dirs.emplace_back(env);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path dir = exe.parent_path();
-    for (const char* rel : {"../models", "../../models", "../../../models", "models"}) dirs.push_back(dir / rel);
+    for (const char* up : {"..", "../..", "../../.."}) dirs.push_back(dir / up / folder);
+    dirs.push_back(dir / folder);
   }
-  dirs.emplace_back("models");
-  dirs.emplace_back("../models");
+  dirs.emplace_back(folder);
+  dirs.emplace_back(fs::path("..") / folder);
   for (const fs::path& d : dirs) {
     const fs::path candidate = d / name;
     if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
   }
   return {};
 }
+
+}  // namespace
+
+std::string findShippedFile(const std::string& name) { return findIn("models", "INTERPSLAM_MODEL_DIR", name); }
+
+std::string findShippedConfig(const std::string& name) { return findIn("config", "INTERPSLAM_CONFIG_DIR", name); }
 
 }  // namespace interpslam

@@ -529,3 +529,60 @@ TEST(CompareCliMono, MonocularRunsAreAlignedWithSim3AndKittiGroundTruthIsRead) {
   EXPECT_GT(std::abs(rmse - json::parse(se3.output)["rmse"].get<double>()), 1e-3)
       << "a monocular map has its own scale";
 }
+
+TEST(CompareCliPreset, ThePapersExperimentsOnAFakeTreeOfRendersUnderTheRealNames) {
+  // --preset paper-kitti / paper-tum over a data root laid out as the published datasets: a
+  // KITTI sequences/00 with its ground truth in poses/00.txt, a TUM rgbd_dataset_freiburg1_360;
+  // the runs use the paper's settings files (config/), the table puts the paper's published ATE
+  // beside ours, the missing sequences are listed, and --collect keeps the published columns.
+  TempDir t("compare-preset");
+  const fs::path root = t / "data";
+  auto k = runCli("synth street-turns --out " + q(root / "sequences" / "00") + " --frames 20 --noise 1 --quiet");
+  ASSERT_EQ(k.exitCode, 0) << k.output;
+  fs::create_directories(root / "poses");
+  fs::rename(root / "sequences" / "00" / "poses.txt", root / "poses" / "00.txt");
+  fs::remove(root / "sequences" / "00" / "settings.yaml");  // the preset brings the paper's
+  auto m = runCli("synth slow-pan --out " + q(root / "rgbd_dataset_freiburg1_360") + " --frames 20 --quiet");
+  ASSERT_EQ(m.exitCode, 0) << m.output;
+  fs::remove(root / "rgbd_dataset_freiburg1_360" / "settings.yaml");
+
+  const fs::path kout = t / "kitti";
+  auto r = runCli("compare --preset paper-kitti --data-root " + q(root) + " --out " + q(kout) + " -- --max-frames 12");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("paper-kitti: 1 of its sequences found under"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not there: 01, 02, 03, 04, 05, 06, 07, 08, 09, 10"), std::string::npos) << r.output;
+  const std::string table = readText(kout / "table.md");
+  EXPECT_NE(table.find("| sequence | off | paper | adaptive | paper ORB-SLAM2 | paper InterpolationSLAM |"),
+            std::string::npos) << table;
+  EXPECT_NE(table.find(" | 0.3077 | 0.3545 |"), std::string::npos) << table;
+  const json plan = json::parse(readText(kout / "compare.json"));
+  EXPECT_EQ(plan["sequences"][0]["name"], "00");
+  EXPECT_NE(plan["sequences"][0]["settings"].get<std::string>().find("config/KITTI00-02.yaml"), std::string::npos);
+  EXPECT_EQ(fs::path(plan["sequences"][0]["ground_truth"].get<std::string>()).filename(), "00.txt");
+  const json res = json::parse(readText(kout / "results.json"));
+  EXPECT_EQ(res["sequences"][0]["cells"]["off"]["status"], "ok") << res.dump();
+  EXPECT_EQ(res["sequences"][0]["cells"]["off"]["runs"][0]["mode"], "mono");
+  const std::string argv = plan["runs"][0]["argv"].dump();
+  EXPECT_NE(argv.find("\"--beta\",\"0.03\""), std::string::npos) << argv;
+  fs::remove(kout / "table.md");
+  auto c = runCli("compare --collect " + q(kout));
+  ASSERT_EQ(c.exitCode, 0) << c.output;
+  EXPECT_NE(readText(kout / "table.md").find(" | 0.3077 | 0.3545 |"), std::string::npos);
+
+  const fs::path tout = t / "tum";
+  auto u = runCli("compare --preset paper-tum --data-root " + q(root) + " --configs off --quiet --out " + q(tout) +
+                  " -- --max-frames 12");
+  ASSERT_EQ(u.exitCode, 0) << u.output;
+  const std::string tt = readText(tout / "table.md");
+  EXPECT_NE(tt.find("| fr1\\_360 | **"), std::string::npos) << tt;
+  EXPECT_NE(tt.find(" | 0.1602 | 0.1366 |"), std::string::npos) << tt;
+  const json tr = json::parse(readText(tout / "results.json"));
+  EXPECT_EQ(tr["sequences"][0]["cells"]["off"]["runs"][0]["mode"], "rgbd");
+
+  expectOneLineError(runCli("compare --preset paper-kitti --data-root " + q(t / "nothing") + " --out " + q(t / "x")),
+                     "--data-root:");
+  expectOneLineError(runCli("compare --preset paper-kitti --data-root " + q(root) + " --dataset " + q(root) +
+                            " --out " + q(t / "x")),
+                     "--preset: takes its sequences from --data-root");
+  EXPECT_FALSE(fs::exists(t / "x"));
+}
