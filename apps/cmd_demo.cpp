@@ -21,6 +21,7 @@
 #include "interpolation/interpolator.hpp"
 #include "interpolation/scheduler.hpp"
 #include "io/trajectory.hpp"
+#include "run/compare.hpp"
 #include "run/sequence_runner.hpp"
 #include "synth/sequence_writer.hpp"
 #include "util/progress.hpp"
@@ -131,6 +132,12 @@ int runDemo(const DemoOptions& o) {
   const std::vector<std::pair<int, int>> windows = parseWindows(o.windows);
 
   std::vector<Row> rows;
+  // the runs as a comparison (compare's tables and report.html in OUT): one sequence a seed
+  ComparePlan plan;
+  plan.out = fs::absolute(o.out);
+  plan.configs = o.policies;
+  std::error_code selfEc;
+  const fs::path self = fs::read_symlink("/proc/self/exe", selfEc);
   for (std::uint64_t seed : o.seeds) {
     const fs::path base = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(seed));
     const fs::path seq = base / o.scenario;
@@ -169,6 +176,14 @@ int runDemo(const DemoOptions& o) {
                 sum.pathLength, sum.maxRotationPerFrame);
 
     const fs::path gtFile = street ? seq / "poses.txt" : seq / "groundtruth.txt";
+    CompareSequence cs;
+    cs.name = o.seeds.size() == 1 ? o.scenario : o.scenario + "-seed" + std::to_string(seed);
+    cs.dataset = fs::absolute(seq);
+    cs.settings = cs.dataset / "settings.yaml";
+    cs.groundTruth = fs::absolute(gtFile);
+    cs.groundTruthFormat = street ? "kitti" : "tum";
+    if (street) cs.groundTruthTimes = cs.dataset / "times.txt";
+    plan.sequences.push_back(cs);
     Trajectory gt = street ? readKittiTrajectory(gtFile, seq / "times.txt") : readTumTrajectory(gtFile);
     // monocular runs have no scale: aligned with a similarity
     const AlignMode align = street ? AlignMode::Sim3 : AlignMode::Se3;
@@ -194,6 +209,22 @@ int runDemo(const DemoOptions& o) {
       r.policy = policy;
       r.seed = seed;
       r.run = runSequence(ro);
+      {
+        // the equivalent `interpslam run` command, recorded as compare would
+        CompareRun cr;
+        cr.sequence = plan.sequences.size() - 1;
+        cr.config = policy;
+        cr.dir = fs::absolute(ro.out);
+        cr.argv = {self.string(), "run", "--dataset", cs.dataset.string(), "--settings", cs.settings.string(),
+                   "--out", cr.dir.string(), "--interp", policy, "--mode", ro.mode, "--seed", std::to_string(seed),
+                   "--interpolator", o.interpolator, "--quiet"};
+        if (ro.sequential) cr.argv.push_back("--sequential");
+        if (ro.realtime) cr.argv.push_back("--realtime");
+        if (!o.allowKeyframes.empty()) cr.argv.insert(cr.argv.end(), {"--allow-keyframes", o.allowKeyframes});
+        cr.argv.insert(cr.argv.end(), {"--fallback", o.fallback});
+        recordRunCommand(cr);
+        plan.runs.push_back(cr);
+      }
       estimates[policy] = readTumTrajectory(r.run.trajectoryFile);
       r.ate = computeAte(gt, estimates[policy], align);
       writeSvgPlot(ro.out / "trajectory.svg", gt, r.ate, o.scenario + ", interpolation " + policy);
@@ -295,7 +326,12 @@ int runDemo(const DemoOptions& o) {
               " fallback of every policy, off included: %s)\n",
               o.interpolator.c_str(), o.allowKeyframes.empty() ? "yes (the default)" : o.allowKeyframes.c_str(),
               o.fallback == "sturdy" ? "sturdy (the default; --fallback orbslam2: ORB-SLAM2's)" : "ORB-SLAM2's");
+  // compare's results of the same runs: tables and the HTML report (`compare --collect OUT` rebuilds them)
+  writePlan(plan);
+  collectComparison(plan);
   const fs::path first = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(o.seeds.front()));
+  std::printf("\nreport: %s (trajectories, error over time, theta and inliers per frame; tables in table.md)\n",
+              (plan.out / "report.html").string().c_str());
   std::printf("\noutputs: %s/run-*/ (trajectory.txt, stats.json, trajectory.svg); evaluate any run with\n"
               "  interpslam eval %s %s/run-%s/trajectory.txt%s\n",
               (o.seeds.size() == 1 ? o.out : o.out / "seed*").string().c_str(),

@@ -414,6 +414,11 @@ bool runFinished(const CompareRun& run) {
   }
 }
 
+void recordRunCommand(const CompareRun& run) {
+  fs::create_directories(run.dir);
+  writeFileAtomic(run.dir / "command.txt", commandText(run));
+}
+
 std::vector<const CompareRun*> prepareRuns(const ComparePlan& plan) {
   std::vector<const CompareRun*> pending;
   for (const auto& r : plan.runs) {

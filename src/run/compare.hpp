@@ -110,6 +110,9 @@ std::string jobLine(const CompareRun& run);
 
 // Resume: the run's folder holds a finished result of this command (see above).
 bool runFinished(const CompareRun& run);
+// For a run folder that another tool filled (demo runs in-process): records the run's command
+// there, so that the folder counts as a finished run of it.
+void recordRunCommand(const CompareRun& run);
 
 // Gets the runs' folders ready (command.txt written, the files of an older try removed) and
 // returns the unfinished runs.

@@ -33,6 +33,19 @@ TEST(DemoCli, ComparesPoliciesOverSeeds) {
   for (std::size_t p = 0; (p = r.output.find("(19 pairs)", p)) != std::string::npos; ++p) ++windowRows;
   EXPECT_EQ(windowRows, 4) << r.output;
   EXPECT_NE(r.output.find("(38 pairs, rms over all seeds)"), std::string::npos) << r.output;
+  // compare's results of the same runs: one row a seed, the demo's ATE in the cells, the report,
+  // and compare --collect rebuilds them from the run folders (they count as finished runs)
+  EXPECT_NE(r.output.find("report: "), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+  const std::string table = readText(out / "table.md");
+  EXPECT_NE(table.find("| sequence | off | always |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| spin-seed1 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| spin-seed2 |"), std::string::npos) << table;
+  EXPECT_EQ(table.find("not run"), std::string::npos) << table;
+  fs::remove(out / "table.md");
+  auto c = runCli("compare --collect '" + out.path().string() + "'");
+  EXPECT_EQ(c.exitCode, 0) << c.output;
+  EXPECT_EQ(readText(out / "table.md"), table);
 }
 
 TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
