@@ -26,6 +26,7 @@ struct CompareArgs {
   std::string settings;
   std::string out;
   std::string emitJobs;
+  std::string emitSlurm;
   std::string collect;
   std::string preset;
   std::string dataRoot;
@@ -80,7 +81,7 @@ int printCollected(const ComparePlan& plan) {
 
 int runCompare(const CompareArgs& a, const CLI::App& app) {
   if (!a.collect.empty()) {
-    for (const char* o : {"--dataset", "--out", "--emit-jobs", "--configs", "--repeat", "--settings",
+    for (const char* o : {"--dataset", "--out", "--emit-jobs", "--emit-slurm", "--configs", "--repeat", "--settings",
                           "--interpolator", "--threaded", "--seed", "--jobs", "--preset", "--data-root"})
       if (app.count(o)) throw Error(std::string("--collect: takes the output folder only, not ") + o);
     if (!a.runArgs.empty()) throw Error("--collect: takes no arguments for run");
@@ -122,10 +123,13 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
   o.runArgs = presetRunArgs;
   o.runArgs.insert(o.runArgs.end(), a.runArgs.begin(), a.runArgs.end());
   checkRunArgs(o.runArgs);
-  if (!a.emitJobs.empty()) {
-    const auto folder = std::filesystem::absolute(a.emitJobs).parent_path();
+  if (!a.emitJobs.empty() && !a.emitSlurm.empty())
+    throw Error("--emit-slurm: writes its own jobs file (OUT/jobs.txt); not with --emit-jobs");
+  for (const auto& [option, file] : {std::pair{"--emit-jobs", a.emitJobs}, std::pair{"--emit-slurm", a.emitSlurm}}) {
+    if (file.empty()) continue;
+    const auto folder = std::filesystem::absolute(file).parent_path();
     if (!std::filesystem::is_directory(folder))
-      throw Error("--emit-jobs: " + a.emitJobs + ": folder " + folder.string() + " not found");
+      throw Error(std::string(option) + ": " + file + ": folder " + folder.string() + " not found");
   }
   o.executable = selfExecutable();
   const ComparePlan plan = planComparison(o);  // every check; nothing written before
@@ -141,6 +145,25 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
                 (plan.out / "compare.json").string().c_str());
     std::printf("run them (e.g. parallel -j 2 < %s), then: interpslam compare --collect %s\n",
                 a.emitJobs.c_str(), plan.out.string().c_str());
+    return 0;
+  }
+  if (!a.emitSlurm.empty()) {
+    const std::filesystem::path jobs = plan.out / "jobs.txt", logs = plan.out / "slurm";
+    std::string lines;
+    for (const CompareRun* r : pending) lines += jobLine(*r) + "\n";
+    writeFileAtomic(jobs, lines);
+    if (pending.empty()) {
+      std::printf("all %zu runs are finished: nothing to submit (interpslam compare --collect %s)\n",
+                  plan.runs.size(), plan.out.string().c_str());
+      return 0;
+    }
+    std::filesystem::create_directories(logs);  // Slurm does not make the log folder
+    writeFileAtomic(a.emitSlurm, slurmArrayScript(std::filesystem::absolute(a.emitSlurm), jobs, pending.size(),
+                                                  o.jobs, logs, plan.out));
+    std::printf("wrote the Slurm array script %s (%zu tasks, at most %d at a time; jobs in %s, logs in %s)\n",
+                a.emitSlurm.c_str(), pending.size(), o.jobs, jobs.string().c_str(), logs.string().c_str());
+    std::printf("submit it: sbatch %s; when all tasks are done: interpslam compare --collect %s\n",
+                a.emitSlurm.c_str(), plan.out.string().c_str());
     return 0;
   }
   if (!a.quiet)
@@ -189,6 +212,9 @@ void addCompareCommand(CLI::App& root, Commands& cmds) {
   app->add_option(
       "--emit-jobs", a->emitJobs,
       "Write the unfinished runs as shell command lines to FILE (and OUT/compare.json) instead of running");
+  app->add_option("--emit-slurm", a->emitSlurm,
+                  "Write a Slurm job-array script to FILE (one task a run, -j of them at a time, logs in OUT/slurm/; "
+                  "the runs in OUT/jobs.txt) instead of running; submit it with sbatch, then --collect OUT");
   app->add_option("--collect", a->collect,
                   "Build the results of the finished runs in OUT (after --emit-jobs)")
       ->type_name("OUT");

@@ -414,6 +414,27 @@ bool runFinished(const CompareRun& run) {
   }
 }
 
+std::string slurmArrayScript(const fs::path& script, const fs::path& jobsFile, std::size_t count, int maxParallel,
+                             const fs::path& logDir, const fs::path& out) {
+  const std::string self = shellQuote(script.string());
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "#SBATCH --job-name=interpslam-compare\n"
+    << "#SBATCH --array=0-" << (count == 0 ? 0 : count - 1) << "%" << std::max(1, maxParallel) << "\n"
+    << "#SBATCH --output=" << shellQuote((logDir / "%A_%a.log").string()) << "\n"
+    << "#SBATCH --cpus-per-task=2\n"
+    << "# interpslam compare: one array task a line of " << jobsFile.string() << " (" << count << " runs).\n"
+    << "# Submit: sbatch " << self << "; when all tasks are done: interpslam compare --collect "
+    << shellQuote(out.string()) << "\n"
+    << "# Without Slurm: SLURM_ARRAY_TASK_ID=k bash " << self << " runs task k.\n"
+    << "set -u\n"
+    << "task=\"${SLURM_ARRAY_TASK_ID:?not a Slurm array task (set SLURM_ARRAY_TASK_ID)}\"\n"
+    << "line=$(sed -n \"$((task + 1))p\" " << shellQuote(jobsFile.string()) << ")\n"
+    << "if [ -z \"$line\" ]; then echo \"interpslam compare: no job line for task $task\" >&2; exit 2; fi\n"
+    << "exec bash -c \"$line\"\n";
+  return s.str();
+}
+
 void recordRunCommand(const CompareRun& run) {
   fs::create_directories(run.dir);
   writeFileAtomic(run.dir / "command.txt", commandText(run));

@@ -108,6 +108,13 @@ std::string shellQuote(const std::string& word);
 // exit_code.txt in its folder; the line succeeds when the run does.
 std::string jobLine(const CompareRun& run);
 
+// A Slurm job-array script for the job lines in jobsFile (one array task a line, task k runs line
+// k + 1; `--array=0-(count-1)%maxParallel`; each task's log in logDir/%A_%a.log), to submit with
+// `sbatch FILE`; `SLURM_ARRAY_TASK_ID=k bash FILE` runs task k without Slurm.
+std::string slurmArrayScript(const std::filesystem::path& script, const std::filesystem::path& jobsFile,
+                             std::size_t count, int maxParallel, const std::filesystem::path& logDir,
+                             const std::filesystem::path& out);
+
 // Resume: the run's folder holds a finished result of this command (see above).
 bool runFinished(const CompareRun& run);
 // For a run folder that another tool filled (demo runs in-process): records the run's command

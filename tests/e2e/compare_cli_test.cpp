@@ -443,6 +443,46 @@ TEST_F(CompareCli, EmitJobsRunByGnuParallelThenCollect) {
   EXPECT_TRUE(readText(jobs).empty());
 }
 
+TEST_F(CompareCli, EmitSlurmWritesAJobArrayWhoseTasksRunTheRuns) {
+  // --emit-slurm: a job-array script over OUT/jobs.txt, one task a run, -j at a time. Each task is
+  // run here as Slurm would run it (SLURM_ARRAY_TASK_ID set, the script run by bash); a real
+  // cluster is not needed for that, and none is set up on a test machine.
+  TempDir t("compare-slurm");
+  const fs::path out = t / "out", script = t / "array.sh";
+  auto e = runCli("compare " + datasets() + " --configs off,adaptive -j 3 --emit-slurm " + q(script) + " --out " +
+                  q(out) + " -- --max-frames 12");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  EXPECT_NE(e.output.find("4 tasks, at most 3 at a time"), std::string::npos) << e.output;
+  const std::string text = readText(script);
+  EXPECT_NE(text.find("#SBATCH --array=0-3%3\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("#SBATCH --output=" + (out / "slurm" / "%A_%a.log").string()), std::string::npos) << text;
+  EXPECT_TRUE(fs::is_directory(out / "slurm")) << "Slurm does not create the log folder";
+  EXPECT_EQ(lines(readText(out / "jobs.txt")).size(), 4u);
+  EXPECT_EQ(std::system(("bash -n " + q(script)).c_str()), 0) << text;
+  EXPECT_FALSE(fs::exists(out / "results.json")) << "emitting runs nothing";
+  for (int k = 0; k < 4; ++k) {
+    const std::string task = "SLURM_ARRAY_TASK_ID=" + std::to_string(k) + " bash " + q(script) + " > " +
+                             q(t / ("task" + std::to_string(k) + ".log")) + " 2>&1";
+    EXPECT_EQ(std::system(task.c_str()), 0) << readText(t / ("task" + std::to_string(k) + ".log"));
+  }
+  // a task beyond the array, and the script outside an array task, fail with a message
+  EXPECT_NE(std::system(("SLURM_ARRAY_TASK_ID=4 bash " + q(script) + " > /dev/null 2>&1").c_str()), 0);
+  EXPECT_NE(std::system(("env -u SLURM_ARRAY_TASK_ID bash " + q(script) + " > /dev/null 2>&1").c_str()), 0);
+  auto c = runCli("compare --collect " + q(out));
+  ASSERT_EQ(c.exitCode, 0) << c.output;
+  const json j = expectResultsAgree(out);
+  for (const auto& s : j["sequences"])
+    for (const char* cfg : {"off", "adaptive"}) EXPECT_EQ(s["cells"][cfg]["status"], "ok") << s.dump();
+  // all finished: nothing to submit
+  auto again = runCli("compare " + datasets() + " --configs off,adaptive -j 3 --emit-slurm " + q(script) +
+                      " --out " + q(out) + " -- --max-frames 12");
+  ASSERT_EQ(again.exitCode, 0) << again.output;
+  EXPECT_NE(again.output.find("nothing to submit"), std::string::npos) << again.output;
+  expectOneLineError(runCli("compare " + datasets() + " --emit-slurm " + q(script) + " --emit-jobs " +
+                            q(t / "j.txt") + " --out " + q(t / "o2")),
+                     "--emit-slurm:");
+}
+
 TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
   TempDir t("compare-repeat");
   const fs::path out = t / "out";
