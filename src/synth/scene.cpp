@@ -250,7 +250,7 @@ Quad turnedHalfway(const Quad& q, double cx, double cz) {
 // the block's centre onto the street x = roadX[3], replacing what stood there.
 void repeatFacades(Scene& scene, const std::vector<Building>& buildings, const StreetLayout& L) {
   const double road = L.roadX[1], cx = L.roadX[2], cz = L.roadZ[2], hw = L.roadHalfWidth;
-  std::vector<Building> sources, targets;
+  std::vector<Building> sources;
   for (const Building& b : buildings) {
     const double gap = std::max(b.x0 - (road + hw), (road - hw) - b.x1);  // from the road's edge
     if (gap < 5.0 && std::abs(0.5 * (b.z0 + b.z1)) < L.repeatZ) sources.push_back(b);
