@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "util/error.hpp"
+#include "util/parse.hpp"
 #include "util/shipped_file.hpp"
 
 namespace interpslam {
@@ -22,27 +23,15 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
-std::string trimmed(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
 PublishedResult publishedCell(const std::string& label, const std::string& text, const std::string& where) {
   PublishedResult p;
   p.label = label;
   if (text.empty()) {
     p.inTable = false;
   } else if (text != "-") {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || !(v >= 0)) throw Error(where, "'" + text + "' is not an ATE in metres, '-' or empty");
-    p.ateRmse = v;
+    const std::optional<double> v = parseFinite(text);
+    if (!v || *v < 0) throw Error(where, "'" + text + "' is not an ATE in metres, '-' or empty");
+    p.ateRmse = *v;
   }
   return p;
 }
@@ -58,11 +47,11 @@ std::vector<PaperTableRow> readPaperTables(const fs::path& csv) {
   std::string line;
   bool sawHeader = false;
   for (int number = 1; std::getline(in, line); ++number) {
-    line = trimmed(line);
+    line = std::string(trim(line));
     if (line.empty() || line[0] == '#') continue;
     const std::string where = csv.string() + ":" + std::to_string(number);
     std::vector<std::string> f = split(line, ',');
-    for (auto& s : f) s = trimmed(s);
+    for (auto& s : f) s = std::string(trim(s));
     if (f.size() != header.size()) throw Error(where, "expected " + std::to_string(header.size()) + " fields, got " + std::to_string(f.size()));
     if (!sawHeader) {
       if (f != header) throw Error(where, "the header must be preset,sequence,dataset,ground_truth,settings,orbslam2,interpolationslam");
