@@ -1,6 +1,7 @@
 #include "slam/place_recognition.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -11,11 +12,12 @@ namespace interpslam {
 namespace {
 
 // DetectRelocalizationCandidates and DetectLoopCandidates share this: the keyframes sharing words
-// (but those in `exclude`) in the index, scored when they share enough, accumulated over covisible neighbours;
-// only keyframes scoring >= minScore start a group.
+// (but those in `exclude`, and those `admit` refuses when given) in the index, scored when they
+// share enough, accumulated over covisible neighbours; only keyframes scoring >= minScore start a group.
 std::vector<KeyFrame*> candidatesOf(const Map& map, const KeyframeDatabase& index, const BowVector& bow,
                                     const std::set<const KeyFrame*>& exclude, double minScore,
-                                    const PlaceQueryOptions& options) {
+                                    const PlaceQueryOptions& options,
+                                    const std::function<bool(const KeyFrame&)>& admit = {}) {
   std::vector<KeyFrame*> out;
   if (!map.vocabulary() || bow.empty()) return out;
   // keyframes sharing words with the frame, and how many
@@ -23,7 +25,7 @@ std::vector<KeyFrame*> candidatesOf(const Map& map, const KeyframeDatabase& inde
   int maxCommon = 0;
   for (const auto& [id, n] : index.sharedWords(bow)) {
     KeyFrame* kf = map.keyFrameById(id);
-    if (!kf || kf->bad || exclude.count(kf)) continue;
+    if (!kf || kf->bad || exclude.count(kf) || (admit && !admit(*kf))) continue;
     shared[kf] = n;
     maxCommon = std::max(maxCommon, n);
   }
@@ -78,10 +80,13 @@ std::vector<KeyFrame*> loopCandidatesOf(const Map& map, const KeyFrame& kf, doub
                                         const PlaceQueryOptions& options, double maxTurnDeg) {
   std::set<const KeyFrame*> exclude{&kf};
   for (const auto& [n, w] : kf.connections) exclude.insert(n);
+  // the turn limit is checked for the keyframes that share words only (not the whole map)
+  std::function<bool(const KeyFrame&)> withinTurn;
   if (maxTurnDeg < 180.0)
-    for (const KeyFrame* k : map.keyFrames())
-      if (rotationAngle(k->T_cw.R * kf.T_cw.R.transpose()) * 180.0 / M_PI > maxTurnDeg) exclude.insert(k);
-  return candidatesOf(map, map.placeIndex(), kf.bow, exclude, minScore, options);
+    withinTurn = [&kf, maxTurnDeg](const KeyFrame& k) {
+      return rotationAngle(k.T_cw.R * kf.T_cw.R.transpose()) * 180.0 / M_PI <= maxTurnDeg;
+    };
+  return candidatesOf(map, map.placeIndex(), kf.bow, exclude, minScore, options, withinTurn);
 }
 
 std::vector<KeyFrame*> mergeCandidatesOf(const Map& map, const KeyFrame& kf, double minScore,
