@@ -71,7 +71,7 @@ struct CompareSequence {
   std::optional<std::filesystem::path> groundTruth;
   std::string groundTruthFormat;           // tum | kitti | euroc
   std::filesystem::path groundTruthTimes;  // kitti: times.txt
-  std::vector<PublishedResult> published;  // a preset's published results for the sequence
+  std::vector<PublishedResult> published = {};  // a preset's published results for the sequence
 };
 
 struct CompareRun {
@@ -169,7 +169,7 @@ struct CompareRow {
   std::string sequence;
   bool hasGroundTruth = true;
   std::vector<CompareCell> cells;  // in the plan's config order
-  std::vector<PublishedResult> published;  // columns after ours (a preset's)
+  std::vector<PublishedResult> published = {};  // columns after ours (a preset's)
 };
 struct CompareResults {
   std::vector<std::string> configs;
