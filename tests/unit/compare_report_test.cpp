@@ -21,6 +21,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A plan of one sequence "s" and one run of "off" in t/runs/s/off (not run yet).
+ComparePlan oneRunPlan(const TempDir& t) {
+  ComparePlan plan;
+  plan.out = t.path();
+  plan.configs = {"off"};
+  CompareSequence seq;
+  seq.name = "s";
+  plan.sequences = {seq};
+  CompareRun run;
+  run.config = "off";
+  run.dir = t.path() / "runs" / "s" / "off";
+  run.argv = {"interpslam", "run"};
+  plan.runs = {run};
+  return plan;
+}
+
 std::size_t count(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t k = s.find(what); k != std::string::npos; k = s.find(what, k + what.size())) ++n;
@@ -213,17 +229,7 @@ TEST(CompareReport, NonFiniteValuesAndMissingDataAreLeftOut) {
 
 TEST(CompareReport, LoadReportDataNotesRunsWithoutResults) {
   TempDir t("report-load");
-  ComparePlan plan;
-  plan.out = t.path();
-  plan.configs = {"off"};
-  CompareSequence seq;
-  seq.name = "s";
-  plan.sequences = {seq};
-  CompareRun run;
-  run.config = "off";
-  run.dir = t.path() / "runs" / "s" / "off";
-  run.argv = {"interpslam", "run"};
-  plan.runs = {run};
+  const ComparePlan plan = oneRunPlan(t);
   const auto data = loadReportData(plan);
   ASSERT_EQ(data.size(), 1u);
   ASSERT_EQ(data[0].runs.size(), 1u);
@@ -280,17 +286,8 @@ TEST(CompareReport, LoadReportDataLeavesOutAnUnknownTheta) {
   // stats.json's theta is -1 where it is not known (the first frames): not a value to plot (it
   // stretched the theta axis down to -1)
   TempDir t("report-theta");
-  ComparePlan plan;
-  plan.out = t.path();
-  plan.configs = {"off"};
-  CompareSequence seq;
-  seq.name = "s";
-  plan.sequences = {seq};
-  CompareRun run;
-  run.config = "off";
-  run.dir = t.path() / "runs" / "s" / "off";
-  run.argv = {"interpslam", "run"};
-  plan.runs = {run};
+  const ComparePlan plan = oneRunPlan(t);
+  const CompareRun& run = plan.runs[0];
   prepareRuns(plan);  // the run's folder and command.txt, as before a run
   writeText(run.dir / "stats.json",
             R"({"frames": 3, "tracked": 3, "mode": "rgbd", "interpolation": {"beta": 0.03}, "per_frame": [)"
