@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache
   libopencv-dev libeigen3-dev libceres-dev libtbb-dev
   libcli11-dev nlohmann-json3-dev
-  parallel chromium fonts-liberation
+  parallel chromium fonts-liberation slurm-wlm munge
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
 )

@@ -31,8 +31,10 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ec);
 }
 
-CommandResult runCli(const std::string& args) {
-  std::string cmd = std::string("'") + INTERPSLAM_CLI + "' " + args + " 2>&1";
+CommandResult runCli(const std::string& args) { return runShell(std::string("'") + INTERPSLAM_CLI + "' " + args); }
+
+CommandResult runShell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CommandResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) throw std::runtime_error("popen failed");

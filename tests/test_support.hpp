@@ -25,6 +25,8 @@ struct CommandResult {
 
 // Runs the interpslam command line with the given argument string (shell syntax).
 CommandResult runCli(const std::string& args);
+// Runs a shell command line (sh -c) with " 2>&1" appended: stdout and stderr together.
+CommandResult runShell(const std::string& command);
 
 void writeText(const std::filesystem::path& path, const std::string& text);
 std::string readText(const std::filesystem::path& path);

@@ -483,6 +483,47 @@ TEST_F(CompareCli, EmitSlurmWritesAJobArrayWhoseTasksRunTheRuns) {
                      "--emit-slurm:");
 }
 
+TEST_F(CompareCli, EmitSlurmSubmittedToARealOneNodeClusterThenCollect) {
+  // The script above, submitted to a real Slurm controller: scripts/slurm-local-cluster.sh starts
+  // munged, slurmctld and slurmd on localhost (all state in a temporary folder), sbatch runs the
+  // array, --collect gathers it. Skipped where a cluster cannot run (not root, slurm-wlm
+  // absent, the daemons do not come up), with the script's reason.
+  TempDir t("compare-slurm-cluster");
+  const fs::path cluster = t / "cluster", out = t / "out", script = t / "array.sh";
+  const std::string starter = q(fs::path(INTERPSLAM_SOURCE_DIR) / "scripts" / "slurm-local-cluster.sh");
+  const CommandResult up = runShell(starter + " start " + q(cluster));
+  if (up.exitCode != 0) GTEST_SKIP() << "no local Slurm cluster: " << up.output;
+  struct Shutdown {
+    std::string cmd;
+    ~Shutdown() { runShell(cmd); }
+  } shutdown{starter + " stop " + q(cluster)};
+  const std::string env = "SLURM_CONF=" + q(cluster / "slurm.conf") + " ";
+
+  auto e = runCli("compare " + datasets() + " --configs off,adaptive -j 2 --emit-slurm " + q(script) + " --out " +
+                  q(out) + " --quiet -- --max-frames 12");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  // submitted, then squeue polled until the array has left the queue (sbatch --wait polls at up
+  // to 10-s intervals, which would make the test half a minute slower)
+  const CommandResult sub = runShell(env + "timeout 600 sh -c 'id=$(sbatch --parsable " + script.string() +
+                                     ") || exit 1; echo job $id; while squeue -h -j $id | grep -q .; do sleep 0.3; "
+                                     "done'");
+  ASSERT_EQ(sub.exitCode, 0) << sub.output;
+  EXPECT_NE(sub.output.find("job "), std::string::npos) << sub.output;
+  // one log a task, written by Slurm where the script said
+  int logs = 0;
+  for (const auto& f : fs::directory_iterator(out / "slurm")) logs += f.path().extension() == ".log";
+  EXPECT_EQ(logs, 4) << "one Slurm log per array task";
+  auto c = runCli("compare --collect " + q(out) + " --quiet");
+  ASSERT_EQ(c.exitCode, 0) << c.output;
+  const json j = expectResultsAgree(out);
+  ASSERT_EQ(j["sequences"].size(), 2u);
+  for (const auto& s : j["sequences"])
+    for (const char* cfg : {"off", "adaptive"}) {
+      EXPECT_EQ(s["cells"][cfg]["status"], "ok") << s.dump();
+      EXPECT_GT(s["cells"][cfg]["ate_rmse"]["median"].get<double>(), 0.0) << s.dump();
+    }
+}
+
 TEST_F(CompareCli, RepeatsGiveTheMedianAndTheSpread) {
   TempDir t("compare-repeat");
   const fs::path out = t / "out";
