@@ -102,6 +102,8 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
       o.extras.push_back({s.name, s.settings, s.groundTruth, s.published});
     }
     if (!app.count("--configs")) o.configs = sel.configs;
+    o.missing = sel.missing;
+    o.missingFrom = a.dataRoot;
     presetRunArgs = sel.runArgs;
     for (const auto& r : a.runArgs)
       if (r.rfind("--beta", 0) == 0) presetRunArgs.clear();  // the user's beta instead of the paper's

@@ -194,6 +194,8 @@ ComparePlan planComparison(const CompareOptions& o) {
   plan.out = absolutePath(o.out);
   plan.configs = o.configs;
   plan.repeat = o.repeat;
+  plan.missing = o.missing;
+  plan.missingFrom = o.missingFrom.empty() ? fs::path() : absolutePath(o.missingFrom);
   std::vector<std::string> names = sequenceNames(o.datasets);
   for (std::size_t i = 0; i < o.extras.size(); ++i)
     if (!o.extras[i].name.empty()) names[i] = o.extras[i].name;
@@ -331,6 +333,10 @@ void writePlan(const ComparePlan& plan) {
             {"min_tracked_fraction", kMinTrackedFraction},
             {"sequences", seqs},
             {"runs", runs}};
+  if (!plan.missing.empty()) {
+    j["missing"] = plan.missing;
+    j["missing_from"] = plan.missingFrom.string();
+  }
   fs::create_directories(plan.out);
   writeFileAtomic(plan.out / "compare.json", j.dump(1) + "\n");
 }
@@ -347,6 +353,10 @@ ComparePlan readPlan(const fs::path& out) {
     plan.out = absolutePath(out);  // the run folders are below it wherever it was moved
     plan.configs = j.at("configs").get<std::vector<std::string>>();
     plan.repeat = j.at("repeat").get<int>();
+    if (j.contains("missing")) {
+      plan.missing = j.at("missing").get<std::vector<std::string>>();
+      plan.missingFrom = j.at("missing_from").get<std::string>();
+    }
     std::map<std::string, std::size_t> index;
     for (const auto& s : j.at("sequences")) {
       CompareSequence c;
@@ -658,6 +668,8 @@ CompareResults evaluatePlan(const ComparePlan& plan) {
   CompareResults res;
   res.configs = plan.configs;
   res.repeat = plan.repeat;
+  res.missing = plan.missing;
+  res.missingFrom = plan.missingFrom;
   for (std::size_t si = 0; si < plan.sequences.size(); ++si) {
     const CompareSequence& seq = plan.sequences[si];
     std::optional<Trajectory> gt;
@@ -751,6 +763,11 @@ std::string formatTableMarkdown(const CompareResults& res) {
     os << " No ground truth for ";
     for (std::size_t i = 0; i < noGt.size(); ++i) os << (i ? ", " : "") << markdownEscape(noGt[i]);
     os << ": tracked % only.";
+  }
+  if (!res.missing.empty()) {
+    os << " Not found under " << markdownEscape(res.missingFrom.string()) << " (not run): ";
+    for (std::size_t i = 0; i < res.missing.size(); ++i) os << (i ? ", " : "") << markdownEscape(res.missing[i]);
+    os << ".";
   }
   os << "\n\n## Tracking\n\n| sequence | config | tracked | resets | synthesized | tracking ms/frame | "
         "interpolation ms/frame |\n|---|---|---:|---:|---:|---:|---:|\n";
@@ -848,10 +865,14 @@ std::string resultsJson(const CompareResults& res) {
                     {"published", publishedJson(row.published)},
                     {"cells", cells}});
   }
-  const json j = {{"configs", res.configs},
-                  {"repeat", res.repeat},
-                  {"min_tracked_fraction", kMinTrackedFraction},
-                  {"sequences", seqs}};
+  json j = {{"configs", res.configs},
+             {"repeat", res.repeat},
+             {"min_tracked_fraction", kMinTrackedFraction},
+             {"sequences", seqs}};
+  if (!res.missing.empty()) {
+    j["missing"] = res.missing;
+    j["missing_from"] = res.missingFrom.string();
+  }
   return j.dump(1) + "\n";
 }
 

@@ -48,6 +48,9 @@ struct DatasetExtras {
 struct CompareOptions {
   std::vector<std::filesystem::path> datasets;
   std::vector<DatasetExtras> extras;  // empty, or one per dataset
+  // A preset's sequences that are not under its data root (listed in table.md, not run).
+  std::vector<std::string> missing;
+  std::filesystem::path missingFrom;  // the data root they were looked for in
   std::vector<std::string> configs = {"off", "paper", "always", "adaptive"};
   std::string interpolator;  // "" : run's default (settings, else flow)
   int repeat = 1;
@@ -88,6 +91,8 @@ struct ComparePlan {
   std::vector<std::string> configs;
   int repeat = 1;
   std::vector<CompareRun> runs;  // sequence-major, then config, then repeat
+  std::vector<std::string> missing;  // CompareOptions::missing
+  std::filesystem::path missingFrom;
 };
 
 // Checks every option and input (datasets, settings, ground truth files present) and names the
@@ -175,6 +180,8 @@ struct CompareResults {
   std::vector<std::string> configs;
   int repeat = 1;
   std::vector<CompareRow> rows;
+  std::vector<std::string> missing;  // a preset's sequences not found (ComparePlan::missing)
+  std::filesystem::path missingFrom;
 };
 
 // Evaluates one run folder (stats.json, trajectory.txt, exit_code.txt, run.log).

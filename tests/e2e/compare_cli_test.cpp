@@ -636,6 +636,9 @@ TEST(CompareCliPreset, ThePapersExperimentsOnAFakeTreeOfRendersUnderTheRealNames
   EXPECT_NE(table.find("| sequence | off | paper | adaptive | paper ORB-SLAM2 | paper InterpolationSLAM |"),
             std::string::npos) << table;
   EXPECT_NE(table.find(" | 0.3077 | 0.3545 |"), std::string::npos) << table;
+  const std::string notRun = " (not run): 01, 02, 03, 04, 05, 06, 07, 08, 09, 10.";
+  EXPECT_NE(table.find("Not found under "), std::string::npos) << table;
+  EXPECT_NE(table.find(notRun), std::string::npos) << table;
   const json plan = json::parse(readText(kout / "compare.json"));
   EXPECT_EQ(plan["sequences"][0]["name"], "00");
   EXPECT_NE(plan["sequences"][0]["settings"].get<std::string>().find("config/KITTI00-02.yaml"), std::string::npos);
@@ -643,12 +646,15 @@ TEST(CompareCliPreset, ThePapersExperimentsOnAFakeTreeOfRendersUnderTheRealNames
   const json res = json::parse(readText(kout / "results.json"));
   EXPECT_EQ(res["sequences"][0]["cells"]["off"]["status"], "ok") << res.dump();
   EXPECT_EQ(res["sequences"][0]["cells"]["off"]["runs"][0]["mode"], "mono");
+  EXPECT_EQ(res["missing"].size(), 10u) << res.dump();
+  EXPECT_EQ(fs::path(res["missing_from"].get<std::string>()), fs::absolute(root));
   const std::string argv = plan["runs"][0]["argv"].dump();
   EXPECT_NE(argv.find("\"--beta\",\"0.03\""), std::string::npos) << argv;
   fs::remove(kout / "table.md");
   auto c = runCli("compare --collect " + q(kout));
   ASSERT_EQ(c.exitCode, 0) << c.output;
   EXPECT_NE(readText(kout / "table.md").find(" | 0.3077 | 0.3545 |"), std::string::npos);
+  EXPECT_NE(readText(kout / "table.md").find(notRun), std::string::npos) << "--collect keeps the missing list";
 
   const fs::path tout = t / "tum";
   auto u = runCli("compare --preset paper-tum --data-root " + q(root) + " --configs off --quiet --out " + q(tout) +
