@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Unix Makefiles")
 CTEST_ARGS ?=
 
-.PHONY: all deps configure build demo test test-unit test-e2e test-realdata bench clean \
+.PHONY: all deps configure build demo test test-unit test-e2e test-realdata bench suite clean \
         build-asan build-tsan test-asan test-tsan build-fuzz fuzz
 
 all: build
@@ -39,6 +39,11 @@ test-realdata: build
 
 bench: build
 	@for b in $(BUILD)/bench/*_bench; do [ -x "$$b" ] && "$$b"; done
+
+# The standing results (bench/suite.sh): every policy on the renders at fixed seeds and the real
+# sequences in ../shared/data, written to docs/results.md (about 25 minutes on 2 cores).
+suite: build
+	bash bench/suite.sh --out $(BUILD)/suite -j $(JOBS)
 
 # --- sanitizers (README "Tests"): each in its own folder, Release (-O2) plus -g, only the targets
 # its test subset needs, no benchmarks. .ci/run runs `make test-tsan` and `make test-asan ASAN_E2E=`
