@@ -31,7 +31,7 @@ add_compile_options(-Wall -Wextra)
 # -O1 -g1 instead of -O2 -g: measured on 2 cores, geometry/two_view.cpp with address,undefined
 # takes 180 s of CPU at -O2 -g and 98 s at -O1 -g1 (32 s without sanitizers), unit/eval_test.cpp
 # 111 s and 51 s. `make test-asan` / `make test-tsan` build with it into build-asan/ and
-# build-tsan/ (README "Tests").
+# build-tsan/ (docs/testing.md).
 set(INTERPSLAM_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread (empty: none)")
 if(INTERPSLAM_SANITIZE)
   string(REPLACE "," ";" interpslam_sanitizers "${INTERPSLAM_SANITIZE}")
@@ -52,7 +52,7 @@ if(INTERPSLAM_SANITIZE)
   add_link_options(-fsanitize=${INTERPSLAM_SANITIZE})
   message(STATUS "interpslam: sanitizers ${INTERPSLAM_SANITIZE}")
 endif()
-# libFuzzer (README "Fuzzing"; `make fuzz` builds into build-fuzz/ with clang and
+# libFuzzer (docs/testing.md "Fuzzing"; `make fuzz` builds into build-fuzz/ with clang and
 # INTERPSLAM_SANITIZE=address,undefined): every module instrumented for coverage.
 option(INTERPSLAM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(INTERPSLAM_FUZZ)

@@ -45,7 +45,7 @@ bench: build
 suite: build
 	bash bench/suite.sh --out $(BUILD)/suite -j $(JOBS)
 
-# --- sanitizers (README "Tests"): each in its own folder, Release (-O2) plus -g, only the targets
+# --- sanitizers (docs/testing.md): each in its own folder, Release (-O2) plus -g, only the targets
 # its test subset needs, no benchmarks. .ci/run runs `make test-tsan` and `make test-asan ASAN_E2E=`
 # (the unit tests only: the e2e programs' ASan build would add minutes to CI).
 ASAN_BUILD ?= build-asan
@@ -97,7 +97,7 @@ test-tsan: build-tsan
 clean:
 	rm -rf $(BUILD)
 
-# --- fuzzing (README "Fuzzing"): libFuzzer targets built with clang, ASan and UBSan into
+# --- fuzzing (docs/testing.md "Fuzzing"): libFuzzer targets built with clang, ASan and UBSan into
 # build-fuzz/, each run for FUZZ_SECONDS from its seed corpus (tests/fuzz/corpus/<target>/, plus
 # what earlier runs found, kept in build-fuzz/corpus/<target>/). A crash stops the run and leaves
 # its input in build-fuzz/crashes/<target>/: add it to tests/fuzz/regressions/<target>/ (the unit

@@ -5,6 +5,6 @@ foreach(src ${bench_srcs})
   target_link_libraries(${name} PRIVATE interpslam benchmark::benchmark benchmark::benchmark_main)
 endforeach()
 
-# not a Google Benchmark: a long run that samples resident memory and the map's size (README "Long runs")
+# not a Google Benchmark: a long run that samples resident memory and the map's size (docs/measurements.md "Long runs")
 add_executable(long_run_memory ${CMAKE_CURRENT_SOURCE_DIR}/long_run_memory.cpp)
 target_link_libraries(long_run_memory PRIVATE interpslam)

@@ -2,7 +2,7 @@
 // (threaded local mapping and loop closing, frames fed as fast as tracking takes them), with the
 // process's resident memory, the map's keyframes and points, and the frame rate sampled every
 // --every frames. Writes OUT/memory.csv and OUT/memory.svg (resident memory and map size over the
-// frames) and prints one line per sample. The README's "Long runs" figure comes from
+// frames) and prints one line per sample. The "Long runs" figure of docs/measurements.md comes from
 //   build/bench/long_run_memory --frames 20000 --out docs/images
 // Not a Google Benchmark (one run takes minutes, and what it measures is growth, not time).
 #include <unistd.h>

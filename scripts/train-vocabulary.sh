@@ -5,7 +5,7 @@
 # skipped when absent). No general photo collection is reachable offline, so the training images are
 # the project's own renders (every scenario, both room textures, seeds 1-4: the widest texture
 # variety there is) plus the real sequences' images. Place recognition is then measured on renders
-# of other seeds (101+), which are not in the training set (README, "Place recognition").
+# of other seeds (101+), which are not in the training set (docs/usage.md, "The shipped vocabulary").
 # Deterministic for the same build: the renders and the k-means seeding are seeded.
 set -euo pipefail
 cd "$(dirname "$0")/.."

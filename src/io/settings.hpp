@@ -23,7 +23,7 @@ struct InterpolationSettings {
   double beta = 0.03;                   // rad per frame (paper: 0.03 on KITTI)
   std::optional<double> betaPerSecond;  // rad/s; when set, beta = betaPerSecond / fps-derived interval
   int maxFrames = 4;                    // most synthesized frames between two real ones
-  bool allowKeyframes = true;           // may synthesized frames become keyframes (README: measured)
+  bool allowKeyframes = true;           // may synthesized frames become keyframes (docs/how-it-works.md "Synthesized keyframes")
   // local BA information of a synthesized keyframe's observations, (0, 1] (unset: program default)
   std::optional<double> synthesizedWeight;
   std::string policy;                   // off|paper|always|adaptive (empty: program default)

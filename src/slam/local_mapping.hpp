@@ -31,7 +31,7 @@ struct LocalMappingStats {
   double totalMs = 0.0, bundleMs = 0.0;
 };
 
-// Monocular triangulation where the camera mostly rotates (README "Monocular scale"). Measured on
+// Monocular triangulation where the camera mostly rotates (docs/how-it-works.md "Monocular scale guards"). Measured on
 // real handheld rotation (tum-fr1-rpy-a): with ORB-SLAM2's rules a keyframe pair whose baseline
 // is small against the depth yields mostly matches whose parallax is inflated by pose, rolling
 // shutter and keypoint errors (the ones that pass the 1.15-degree test), so its new points sit too
@@ -64,7 +64,7 @@ struct LocalMappingOptions {
   // Local bundle adjustment: the information of a synthesized keyframe's observations relative to
   // a real one's (1: the same; 0.25: twice the pixel sigma). Its keypoints lie on an interpolated
   // image (a few pixels off where the flow is wrong), and the poses of the synthesized keyframes of
-  // a burst are chained from the real frame before them. Measured (README "Synthesized keyframes"):
+  // a burst are chained from the real frame before them. Measured (docs/how-it-works.md "Synthesized keyframes"):
   // 0.25 keeps a badly tracked real keyframe on tum-fr1-rpy-a from being held in place (adaptive
   // RGB-D 0.043 -> 0.026 m) but makes the blurred synthetic spin and monocular street-turns worse
   // (their synthesized keyframes carry the map through blur), so the default stays 1.

@@ -63,7 +63,7 @@ struct LoopClosingOptions {
   // is refused (this project's; ORB-SLAM2 has no such check): the drift of visual odometry between
   // two visits of a place is a few degrees, while the same facades seen in another place (repeated
   // buildings, a chain store) pass every appearance and geometry test with a correction of tens of
-  // degrees or more (measured: 120 and 138 degrees, README "Loop closing"). 180: no check.
+  // degrees or more (measured: 120 and 138 degrees, docs/measurements.md "Loop closing"). 180: no check.
   double maxCorrectionDeg = 30.0;
   // ... and before that, no keyframe is a loop candidate whose orientation in the map differs from
   // the keyframe's by more than this (ORB features match across 30-40 degrees of viewpoint at

@@ -72,7 +72,7 @@ struct ScenarioOptions {
   TextureStyle texture = TextureStyle::Colourful;
   // room scenarios: the room's width and length (6 x 5 m) times this (0.5..4); the camera path and
   // the ceiling height stay. At 2 most walls lie beyond an RGB-D camera's ThDepth (3.1 m for TUM
-  // settings), where keyframes add fewer points (README "Sustained fast rotation").
+  // settings), where keyframes add fewer points (docs/measurements.md "Sustained bursts").
   double roomScale = 1.0;
   // 1..100: each frame's colour image passes through JPEG at this quality (the blocking and ringing
   // of recompressed RGB, as TUM's JPEG-recompressed sequences have); 0: none (lossless frames)

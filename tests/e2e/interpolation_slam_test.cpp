@@ -450,7 +450,7 @@ TEST(InterpolationSlam, MonocularBlurredCornerKeepsItsScale) {
 TEST(InterpolationSlam, MonocularStreetTurnsAdaptiveBeatsOff) {
   // the whole lap (400 frames, four 90-degree corners at 0.15 rad/frame, 1241x376, monocular, Sim3):
   // adaptive tracks every corner and its ATE beats off's. Over twelve seeds rendered this way
-  // adaptive was better on ten (README); seed 3 measured 0.140 vs 0.371 m
+  // adaptive was better on ten (docs/measurements.md); seed 3 measured 0.140 vs 0.371 m
   ScenarioOptions o;
   o.frames = 400;
   o.noiseSigma = 1.0;

@@ -1,7 +1,7 @@
 // The SLAM system on the real sequences in ../shared/data, against ORB-SLAM2's numbers measured on
 // a machine like ours (../shared/data/README.md: 7scenes-a RGB-D 500/500 tracked, ATE 0.067 m;
 // monocular keyframe ATE 0.035 m). The bounds are regression guards a little above those numbers;
-// the README states the measured values side by side (RGB-D is held to ORB-SLAM2's number).
+// docs/measurements.md states the measured values side by side (RGB-D is held to ORB-SLAM2's number).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -91,7 +91,7 @@ TEST(RealDataSlam, KittiSnippetMonocularKeepsScaleConsistent) {
   EXPECT_LE(*r.first, 10u);
   EXPECT_GE(r.tracked, r.frames - *r.first - 1);
   AteResult ate = computeAte(r.groundTruth, r.trajectory, AlignMode::Sim3);
-  // measured 0.025-0.029 m (seeds 0-2; README); the scale of each 1-s window (10 frames) against the
+  // measured 0.025-0.029 m (seeds 0-2; docs/measurements.md); the scale of each 1-s window (10 frames) against the
   // ground truth's must not wander either
   const ScaleDriftResult drift =
       computeScaleDrift(r.groundTruth, r.trajectory, associate(r.groundTruth, r.trajectory, 0.02), 1.0);
@@ -138,7 +138,7 @@ TEST(RealDataSlam, SevenScenesAtAFifteenthOfTheFrameRateAdaptiveTracksEveryFrame
 
 TEST(RealDataSlam, SevenScenesMonocularAtStrideTwoKeepsItsScale) {
   // ordinary handheld motion made twice as fast: the monocular map keeps its scale, measured two
-  // ways (README "Measured results", monocular scale): the Sim3 scale of 4-s windows (measured
+  // ways (docs/measurements.md, monocular scale): the Sim3 scale of 4-s windows (measured
   // drift 1.13) and every keyframe's map units per metre against the measured depth (1.11)
   fs::path d = test::sharedDataDir() / "7scenes-a";
   if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
@@ -163,7 +163,7 @@ TEST(RealDataSlam, SevenScenesMonocularAtStrideTwoKeepsItsScale) {
 }
 
 TEST(RealDataSlam, TumRpyMonocularScaleGuardsStopTheCollapse) {
-  // real handheld roll/pitch/yaw with little translation (README "Monocular scale"): with
+  // real handheld roll/pitch/yaw with little translation (docs/measurements.md "Monocular scale"): with
   // ORB-SLAM2's keyframe and triangulation rules the map collapses to a hundredth of its scale
   // within seconds (measured: keyframe depth scale down to 0.004 map units per metre, 310/357
   // tracked, ATE 0.044 m, 4-s window drift 3.4); with the guards it stays within a few times

@@ -16,7 +16,7 @@ namespace interpslam {
 // The points the motion model projects into a real frame tracked right after synthesized ones.
 // Union: the synthesized frame's, plus the last real frame's that it lacks (with descriptors from a
 // real image). LastReal: the last real frame's only; the synthesized frames give just the predicted
-// pose. Measured (README "Monocular turns"): monocular turns lose their scale when a real frame is
+// pose. Measured (docs/how-it-works.md "Monocular turns"): monocular turns lose their scale when a real frame is
 // matched through the synthesized frame's points; RGB-D is more accurate with Union.
 enum class AfterSynthesized { Union, LastReal };
 

@@ -26,10 +26,10 @@ struct KeyFramePolicyOptions {
   // median depth since it, the next keyframe waits monoRotationKeyFrameGap real frames (0: never;
   // ORB-SLAM2's minimum is 0 frames, but its busy mapper spaces keyframes in practice, and a
   // sequential run would otherwise make nearly every frame of a turn a keyframe, each triangulating
-  // against the last with no baseline; README "Monocular scale").
+  // against the last with no baseline; docs/how-it-works.md "Monocular scale guards").
   int monoRotationKeyFrameGap = 3;
   double monoTranslationRatio = 0.02;
-  // RGB-D where the scene lies beyond ThDepth (walls 4-9 m away; README "Sustained fast rotation").
+  // RGB-D where the scene lies beyond ThDepth (walls 4-9 m away; docs/how-it-works.md "RGB-D keyframes beyond ThDepth").
   // ORB-SLAM2 gives a new keyframe a point for every keypoint closer than ThDepth but, beyond it,
   // only until rgbdKeyFramePoints (100) keypoints are counted, and asks for a keyframe when fewer
   // than 100 close points are tracked. With far walls a fast turn then adds about 100 points a
