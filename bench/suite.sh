@@ -37,12 +37,13 @@ cli=${INTERPSLAM:-$here/build/interpslam}
 mkdir -p "$out/data"
 out=$(cd "$out" && pwd)
 
-# name | synth arguments (fixed seeds; each a scenario the README's results refer to)
+# name | synth arguments (fixed seeds; each a scenario docs/measurements.md refers to; pioneer-demo is
+# make demo's render)
 renders=(
   "spin-s1|spin --seed 1"
   "spin-plain-s2|spin --seed 2 --texture plain"
   "spin-sustained-s1|spin --seed 1 --burst-frames 40 --blur 3 --noise 2"
-  "pioneer-s1|pioneer --seed 1"
+  "pioneer-demo-s1|pioneer --seed 1 --blur 3 --noise 1"
   "rpy-jpeg-s1|rpy --seed 1 --blur 3 --noise 1 --jpeg 80"
   "street-turns-s1|street-turns --seed 1 --size 620x188 --noise 1"
 )
@@ -73,6 +74,9 @@ for s in tum-fr1-rpy-a 7scenes-a; do [ -d "$data/$s" ] && mono+=(--dataset "$dat
 runargs=()
 [ "$quick" -eq 1 ] && runargs=(-- --max-frames 60)
 started=$(date -u +%s)
+# the commit of the binary's sources: taken before the runs, so later edits do not count
+commit=$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)
+git -C "$here" diff --quiet HEAD -- src apps CMakeLists.txt 2>/dev/null || commit="$commit (with uncommitted changes to src/ or apps/)"
 echo "suite: ${#renders[@]} renders + ${#real[@]} real sequences, 4 policies, -j $jobs; outputs in $out" >&2
 status=0
 "$cli" compare "${rgbd[@]}" --configs off,paper,always,adaptive -j "$jobs" --out "$out/rgbd-and-renders" \
@@ -85,8 +89,6 @@ fi
 [ "$status" -eq 0 ] || [ "$status" -eq 3 ] || { echo "suite.sh: compare failed (exit $status)" >&2; exit "$status"; }
 minutes=$((($(date -u +%s) - started + 59) / 60))
 
-commit=$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)
-git -C "$here" diff --quiet HEAD 2>/dev/null || commit="$commit (with uncommitted changes)"
 cpu=$(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //' || echo unknown)
 mem=$(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo 2>/dev/null || echo unknown)
 tmp="$results.tmp.$$"
