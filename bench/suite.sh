@@ -96,7 +96,7 @@ tmp="$results.tmp.$$"
   echo "# Standing results"
   echo
   echo "Written by \`bench/suite.sh\`$([ "$quick" -eq 1 ] && echo ' --quick (60 frames: a check of the script, not results)') on $(date -u +%Y-%m-%d), commit $commit,"
-  echo "on $(nproc) cores of $cpu, $mem; $minutes min with -j $jobs. Every run is \`interpslam run --sequential\`"
+  echo "on $(nproc) cores of $cpu, $mem; this invocation ran for $minutes min with -j $jobs (runs finished before it are kept, not run again). Every run is \`interpslam run --sequential\`"
   echo "(bit-for-bit repeatable); ATE is \`eval\`'s (SE3 for RGB-D, Sim3 for monocular). Re-run: \`make suite\`;"
   echo "the per-sequence plots are in each compare folder's report.html. Older results, with their dates"
   echo "and commits: [history.md](history.md)."
