@@ -42,7 +42,7 @@ out=$(cd "$out" && pwd)
 renders=(
   "spin-s1|spin --seed 1"
   "spin-plain-s2|spin --seed 2 --texture plain"
-  "spin-sustained-s1|spin --seed 1 --burst-frames 40 --blur 3 --noise 2"
+  "spin-sustained-s1|spin --seed 1 --burst-frames 40 --blur 3 --exposure 0.333 --noise 2"
   "pioneer-demo-s1|pioneer --seed 1 --blur 3 --noise 1"
   "rpy-jpeg-s1|rpy --seed 1 --blur 3 --noise 1 --jpeg 80"
   "street-turns-s1|street-turns --seed 1 --size 620x188 --noise 1"
