@@ -220,6 +220,8 @@ RunSummary runSequence(const RunOptions& o) {
                         {"keyframe_median_depth", r.newKeyFrame ? nlohmann::json(system.tracking().lastKeyFrameMedianDepth())
                                                                 : nlohmann::json(nullptr)},
                         {"relocalized", r.relocalized},
+                        {"reference_fallback", r.referenceFallback},
+                        {"reference_by_words", r.referenceByWords},
                         {"reference_retry", r.referenceRetry},
                         {"reference_pnp", r.referencePnP},
                         {"rescued", r.rescued},

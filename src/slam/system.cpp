@@ -16,6 +16,7 @@ void SystemOptions::validate() const {
 void useOrbSlam2Fallback(TrackingOptions& o) {
   o.frame.referenceRetryRatio = o.frame.referenceRatio;
   o.frame.referencePnP = false;
+  o.frame.referenceByWords = true;
   o.relocalizer.relocalizeAtOnce = false;
 }
 

@@ -180,9 +180,12 @@ bool Tracking::locate(FrameResult& r) {
       r.motionModelUsed = true;
       ok = frameTracker_.trackWithMotionModel(current_, state_.last, state_.lastReal, *state_.velocity, r,
                                               lock);
-      if (!ok) ok = frameTracker_.trackReferenceKeyFrame(current_, state_.last, state_.referenceKF, r, lock);
+      if (!ok)
+        ok = frameTracker_.trackReferenceKeyFrame(current_, state_.last, state_.referenceKF, map_.vocabulary(), r,
+                                                  lock);
     } else {
-      ok = frameTracker_.trackReferenceKeyFrame(current_, state_.last, state_.referenceKF, r, lock);
+      ok = frameTracker_.trackReferenceKeyFrame(current_, state_.last, state_.referenceKF, map_.vocabulary(), r,
+                                                lock);
     }
     // ORB-SLAM2 declares the frame lost here and relocalizes from the next one; the frame itself
     // is tried against the relocalization candidates at once (the reference keyframe may not be

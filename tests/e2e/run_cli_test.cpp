@@ -351,10 +351,30 @@ TEST_F(RunCli, FallbackOrbSlam2IsRecorded) {
   auto j = nlohmann::json::parse(readText(out / "stats.json"));
   EXPECT_EQ(j["fallback"], "orbslam2");
   EXPECT_EQ(j["tracked"], 10);
+  int fellBack = 0;
   for (const auto& f : j["per_frame"]) {
     EXPECT_FALSE(f["reference_retry"].get<bool>());
     EXPECT_FALSE(f["rescued"].get<bool>());
+    // ORB-SLAM2's reference fallback matches through the (shipped) vocabulary's direct index
+    if (f["reference_fallback"].get<bool>()) {
+      ++fellBack;
+      EXPECT_TRUE(f["reference_by_words"].get<bool>()) << f.dump();
+    }
   }
+  EXPECT_GE(fellBack, 1) << "the frame after initialization has no velocity: the reference fallback tracks it";
+  // the sturdy fallback (the default) searches the whole frame
+  TempDir sturdy;
+  auto d = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
+                  "' --out '" + sturdy.path().string() + "' --sequential --quiet --interp off --max-frames 10");
+  ASSERT_EQ(d.exitCode, 0) << d.output;
+  fellBack = 0;
+  const auto js = nlohmann::json::parse(readText(sturdy / "stats.json"));
+  for (const auto& f : js["per_frame"])
+    if (f["reference_fallback"].get<bool>()) {
+      ++fellBack;
+      EXPECT_FALSE(f["reference_by_words"].get<bool>()) << f.dump();
+    }
+  EXPECT_GE(fellBack, 1);
 }
 
 TEST_F(RunCli, RealtimeFeedsFramesAtTheirTimestamps) {

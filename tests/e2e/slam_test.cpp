@@ -29,13 +29,23 @@ Scenario slowPan(int frames, int w = 320, int h = 240) {
   return Scenario(ScenarioKind::SlowPan, o);
 }
 
-// Tracks frames [0, n) of the scenario (RGB-D), each expected to track.
-void trackFirstFrames(System& system, const Scenario& sc, int n) {
+// Tracks frames [from, to) of the scenario (RGB-D), each expected to track; returns whether all did.
+bool trackFrames(System& system, const Scenario& sc, int from, int to) {
   const Trajectory gt = sc.groundTruth();
-  for (int i = 0; i < n; ++i) {
+  bool all = true;
+  for (int i = from; i < to; ++i) {
     RenderedImage img = sc.renderFrame(i);
-    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
+    const bool tracked = system.track(img.colour, img.depth, gt[i].timestamp).tracked;
+    EXPECT_TRUE(tracked) << "frame " << i;
+    all = all && tracked;
   }
+  return all;
+}
+
+std::shared_ptr<const Vocabulary> shippedVocabulary() {
+  const std::string path = findShippedFile(kShippedVocabulary);
+  if (path.empty()) return nullptr;
+  return std::make_shared<const Vocabulary>(Vocabulary::load(path));
 }
 
 }  // namespace
@@ -106,11 +116,8 @@ TEST(SlamE2E, RestoringASnapshotTakesOutTheKeyFramesMadeSince) {
   o.sequential = true;
   System system(s, o);
   Trajectory gt = sc.groundTruth();
-  int i = 0;
-  for (; i < 20; ++i) {
-    RenderedImage img = sc.renderFrame(i);
-    ASSERT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-  }
+  int i = 20;
+  ASSERT_TRUE(trackFrames(system, sc, 0, i));
   const std::size_t keyFramesBefore = system.numKeyFrames();
   const Tracking::Snapshot snap = system.tracking().snapshot();
   // skip ahead until a frame makes a keyframe
@@ -127,10 +134,7 @@ TEST(SlamE2E, RestoringASnapshotTakesOutTheKeyFramesMadeSince) {
   EXPECT_GE(system.tracking().discardedKeyFrames(), 1u);
   for (const KeyFrame* kf : system.map().keyFrames()) EXPECT_FALSE(kf->bad);
   // tracking goes on from the restored state, on the frame after the snapshot
-  for (; i < 40; ++i) {
-    RenderedImage img = sc.renderFrame(i);
-    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-  }
+  trackFrames(system, sc, i, 40);
   system.finish();
   AteResult ate = computeAte(gt, system.trajectory(), AlignMode::Se3);
   EXPECT_EQ(ate.matches.size(), 40u);
@@ -183,11 +187,8 @@ TEST(SlamE2E, ADeferredKeyFrameIsMadeOnlyWhenCommitted) {
   o.sequential = true;
   System system(s, o);
   Trajectory gt = sc.groundTruth();
-  int i = 0;
-  for (; i < 10; ++i) {
-    RenderedImage img = sc.renderFrame(i);
-    ASSERT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-  }
+  int i = 10;
+  ASSERT_TRUE(trackFrames(system, sc, 0, i));
   system.tracking().setDeferRealKeyFrame(true);
   bool committed = false;
   for (; i < 90 && !committed; i += 2) {
@@ -206,10 +207,7 @@ TEST(SlamE2E, ADeferredKeyFrameIsMadeOnlyWhenCommitted) {
   EXPECT_FALSE(system.commitDeferredKeyFrame()) << "a keyframe is committed once";
   system.tracking().setDeferRealKeyFrame(false);
   // the next frames track on the committed keyframe's points
-  for (int k = 0; k < 5 && i < 90; ++k, ++i) {
-    RenderedImage img = sc.renderFrame(i);
-    EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-  }
+  trackFrames(system, sc, i, std::min(i + 5, 90));
 }
 
 TEST(SlamE2E, ASynthesizedKeyFrameAddsNoPointsFromItsOwnDepth) {
@@ -222,11 +220,8 @@ TEST(SlamE2E, ASynthesizedKeyFrameAddsNoPointsFromItsOwnDepth) {
     o.sequential = true;
     System system(s, o);
     Trajectory gt = sc.groundTruth();
-    int i = 0;
-    for (; i < 10; ++i) {
-      RenderedImage img = sc.renderFrame(i);
-      EXPECT_TRUE(system.track(img.colour, img.depth, gt[i].timestamp).tracked) << i;
-    }
+    int i = 10;
+    trackFrames(system, sc, 0, i);
     bool made = false;
     for (; i < 90 && !made; i += 3) {
       RenderedImage img = sc.renderFrame(i);
@@ -258,7 +253,10 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   // blurred by its own speed) fails the motion model and falls back to matching the reference
   // keyframe by descriptor. ORB-SLAM2's way (ratio 0.7, pose optimized from the last frame's) loses
   // many of them; the retry with ratio 0.8 must track more, PnP on the matches more still, and
-  // every pose they give must be about as good as the ones the strict way gives.
+  // every pose they give must be about as good as the ones the strict way gives. Matching through
+  // the vocabulary's direct index (ORB-SLAM2's SearchByBoW, `--fallback orbslam2`) tracks fewer:
+  // the blurred descriptors fall under other nodes (measured: 4 and 7 of 12 with and without the
+  // sturdy options, against 9 for the whole-frame search).
   Scenario sc = slowPan(45, 640, 480);
   Settings s = settingsFor(sc);
   Trajectory gt = sc.groundTruth();
@@ -267,14 +265,18 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
     int tracked = 0, retried = 0, pnp = 0, rescued = 0;
     double worstDeg = 0.0;
   };
-  auto jumps = [&](float retryRatio, bool pnp, bool atOnce) {
+  auto jumps = [&](float retryRatio, bool pnp, bool atOnce, bool byWords = false) {
     SystemOptions o;
     o.sequential = true;
     o.tracking.frame.referenceRetryRatio = retryRatio;
     o.tracking.frame.referencePnP = pnp;
     o.tracking.relocalizer.relocalizeAtOnce = atOnce;
+    if (byWords) {
+      o.vocabulary = shippedVocabulary();
+      o.tracking.frame.referenceByWords = true;
+    }
     System system(s, o);
-    trackFirstFrames(system, sc, base);
+    trackFrames(system, sc, 0, base);
     system.tracking().setAllowReset(false);  // a lost jump must not reset the map
     const Tracking::Snapshot snap = system.tracking().snapshot();
     const SE3 lastCw = *system.tracking().lastPose();
@@ -302,10 +304,10 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
       const SE3 err = ((*r.T_cw) * lastCw.inverse()) * (T_wc.inverse() * sc.poseAt(base - 1)).inverse();
       out.worstDeg = std::max(out.worstDeg, rotationAngle(err.R) * 180.0 / M_PI);
     }
-    std::printf("ratio retry %.1f, PnP %s, relocalization at once %s: %d of 12 jumps tracked (%d retried, %d by PnP, %d "
-                "rescued), worst rotation error %.2f deg\n",
-                retryRatio, pnp ? "yes" : "no", atOnce ? "yes" : "no", out.tracked, out.retried, out.pnp, out.rescued,
-                out.worstDeg);
+    std::printf("ratio retry %.1f, PnP %s, relocalization at once %s, by words %s: %d of 12 jumps tracked (%d retried, "
+                "%d by PnP, %d rescued), worst rotation error %.2f deg\n",
+                retryRatio, pnp ? "yes" : "no", atOnce ? "yes" : "no", byWords ? "yes" : "no", out.tracked, out.retried,
+                out.pnp, out.rescued, out.worstDeg);
     return out;
   };
   const Outcome strict = jumps(0.7f, false, false), retry = jumps(0.8f, false, false), both = jumps(0.8f, true, false),
@@ -321,6 +323,10 @@ TEST(SlamE2E, TheReferenceFallbackTracksMoreSuddenJumps) {
   // relocalization at once only adds (here every keyframe sees what the reference keyframe sees)
   EXPECT_GE(all.tracked, both.tracked);
   EXPECT_LT(all.worstDeg, 3.0);
+  // matching by words: fewer jumps than the whole-frame search, with or without the sturdy options
+  const Outcome words = jumps(0.8f, true, true, true);
+  EXPECT_LT(words.tracked, all.tracked);
+  EXPECT_LT(words.worstDeg, 3.0);
 }
 
 TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
@@ -341,7 +347,7 @@ TEST(SlamE2E, AFrameThatTurnedBackIsRelocalizedAtOnce) {
     o.sequential = true;
     o.tracking.relocalizer.relocalizeAtOnce = atOnce;
     System system(s, o);
-    trackFirstFrames(system, sc, base);
+    trackFrames(system, sc, 0, base);
     const SE3 lastCw = *system.tracking().lastPose();
     const SE3 T_wc = sc.poseAt(back);
     RenderedImage img = sc.renderPose(T_wc);
@@ -406,16 +412,6 @@ TEST(SlamE2E, SynthesizedKeyFramesThatAreOffPullTheMapLessAtALowWeight) {
   ASSERT_GE(kfFull, 3) << "the test needs synthesized keyframes";
   EXPECT_LT(low, 0.85 * full);  // measured 0.0087 vs 0.0127 m; equal when the weight is ignored
 }
-
-namespace {
-
-std::shared_ptr<const Vocabulary> shippedVocabulary() {
-  const std::string path = findShippedFile(kShippedVocabulary);
-  if (path.empty()) return nullptr;
-  return std::make_shared<const Vocabulary>(Vocabulary::load(path));
-}
-
-}  // namespace
 
 TEST(SlamE2E, AKidnappedCameraIsFoundAgainThroughThePlaceIndex) {
   // A pan of about 1.8 rad, then 10 black frames (the camera is carried off), then the camera is
@@ -522,7 +518,7 @@ TEST(SlamE2E, AMonocularLapAroundTheBlockClosesItsLoopAndHalvesTheError) {
   // corners). Monocular odometry drifts in position and scale over the lap; when the camera is back
   // on the first street, loop closing finds the first keyframes through the place index, and the
   // correction (Sim3, essential graph, global bundle adjustment) halves the ATE at least. Measured
-  // (seed 1): 2.91 m without, 0.28 m with; see README "Loop closing".
+  // (seed 1): 2.91 m without, 0.28 m with; see docs/measurements.md "Loop closing".
   auto vocabulary = shippedVocabulary();
   ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
   const StreetRun without = driveStreets(400, 1, false, vocabulary);
@@ -626,7 +622,7 @@ TEST(SlamE2E, RevisitingARoomLapAfterLapKeepsTheMapBounded) {
   // keyframe culling removes what it adds, so the map stops growing (measured: 30, 43, 48, 49, 49
   // keyframes and 2487, 2968, 2937, 3007, 3007 points at the ends of laps 1-5, the same through lap
   // 8; without loop closing each lap maps the room again, 62 keyframes and 5000 points per 1000
-  // frames: README "Long runs"). Sequential, so the counts are the same in every run.
+  // frames: docs/measurements.md "Long runs"). Sequential, so the counts are the same in every run.
   auto vocabulary = shippedVocabulary();
   ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
   ScenarioOptions so;

@@ -5,6 +5,7 @@
 #include "features/orb_matcher.hpp"
 #include "geometry/pnp.hpp"
 #include "optim/pose_optimizer.hpp"
+#include "vocabulary/bow_matcher.hpp"
 
 namespace interpslam {
 
@@ -52,6 +53,32 @@ std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& fra
   bo.nnRatio = nnRatio;
   bo.checkOrientation = true;
   return OrbMatcher::matchBruteForce(kps, descs, frame.keysUn, frame.descriptors, bo);
+}
+
+std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Frame& frame,
+                                                   const FeatureVector& frameFeatures, float nnRatio,
+                                                   std::vector<MapPoint*>& points, const MapReadLock&) {
+  points.clear();
+  std::vector<uint8_t> usable(kf.size(), 0);
+  std::vector<float> kfAngles(kf.size());
+  for (int i = 0; i < kf.size(); ++i) {
+    usable[i] = kf.points[i] && !kf.points[i]->bad;
+    kfAngles[i] = kf.keysUn[i].angle;
+  }
+  std::vector<float> frameAngles(frame.keysUn.size());
+  for (std::size_t i = 0; i < frameAngles.size(); ++i) frameAngles[i] = frame.keysUn[i].angle;
+  BowMatchOptions bo;
+  bo.nnRatio = nnRatio;
+  std::vector<int> byWord;
+  matchByWords(kf.bowFeatures, kf.descriptors, kfAngles, usable, frameFeatures, frame.descriptors, frameAngles, bo,
+               byWord);
+  std::vector<cv::DMatch> matches;
+  for (int i = 0; i < kf.size(); ++i)
+    if (byWord[i] >= 0) {
+      matches.emplace_back(static_cast<int>(points.size()), byWord[i], 0.f);
+      points.push_back(kf.points[i]);
+    }
+  return matches;
 }
 
 int poseFromMatches(Frame& frame, const std::vector<cv::DMatch>& matches, const std::vector<MapPoint*>& mps,

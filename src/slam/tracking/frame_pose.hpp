@@ -37,6 +37,14 @@ std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& fra
                                             int minPoints, std::vector<MapPoint*>& points,
                                             const MapReadLock& lock);
 
+// The same through the vocabulary's direct index (ORB-SLAM2's SearchByBoW): only features under
+// one node (kf.bowFeatures against frameFeatures, Vocabulary::transform with KeyFrame::kBowLevelsUp)
+// are compared, with the ratio nnRatio, TH_LOW and the orientation check. Every good point of the
+// keyframe may match (no minimum).
+std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Frame& frame,
+                                                   const FeatureVector& frameFeatures, float nnRatio,
+                                                   std::vector<MapPoint*>& points, const MapReadLock& lock);
+
 // PnP RANSAC on descriptor matches (keyframe point -> frame keypoint), then optimizeFramePose; the
 // frame keeps the PnP inliers as its associations. Returns the inliers (0: no pose).
 int poseFromMatches(Frame& frame, const std::vector<cv::DMatch>& matches,

@@ -30,6 +30,8 @@ struct FrameResult {
   bool motionModelUsed = false;
   bool newKeyFrame = false;
   bool relocalized = false;
+  bool referenceFallback = false; // the reference-keyframe fallback ran (the motion model failed or had no velocity)
+  bool referenceByWords = false;  // ... and matched through the vocabulary's direct index
   bool referenceRetry = false;    // the reference-keyframe fallback retried with the looser ratio
   bool referencePnP = false;      // ... and its pose came from PnP on its matches
   bool rescued = false;           // failed both, tracked against the relocalization candidates at once

@@ -78,24 +78,36 @@ bool FrameTracker::trackWithMotionModel(Frame& current, const Frame& last, const
 }
 
 bool FrameTracker::trackReferenceKeyFrame(Frame& current, const Frame& last, const KeyFrame* ref,
-                                          FrameResult& r, const MapReadLock& lock) const {
-  // Until the bag-of-words vocabulary lands this matches the reference keyframe's map points by
-  // descriptor against the whole frame (ratio and orientation tests), which needs no pose prior.
-  // A ratio test against every feature of the frame is stricter than ORB-SLAM2's against the
-  // features of one vocabulary node: where it leaves too few matches (typically the first frame
-  // of a sudden turn, where the motion model has just failed) a looser ratio is tried. The pose
-  // is optimized from the last frame's, as ORB-SLAM2 does; where that leaves too few inliers (the
-  // frame turned too far from the last one) it is estimated from the matches alone (PnP RANSAC,
-  // as relocalization does). Either must still pass the local map's inlier count.
+                                          const Vocabulary* vocabulary, FrameResult& r,
+                                          const MapReadLock& lock) const {
+  // The reference keyframe's map points matched by descriptor, which needs no pose prior: with a
+  // vocabulary through the direct index (ORB-SLAM2's SearchByBoW: the features under one node),
+  // else against the whole frame (ratio and orientation tests). Where too few matches pass
+  // (typically the first frame of a sudden turn, where the motion model has just failed) a looser
+  // ratio is tried. The pose is optimized from the last frame's, as ORB-SLAM2 does; where that
+  // leaves too few inliers (the frame turned too far from the last one) it is estimated from the
+  // matches alone (PnP RANSAC, as relocalization does). Either must still pass the local map's
+  // inlier count.
   if (!ref) return false;
   const int minMatches = options_.referenceMinMatches;
   std::vector<MapPoint*> mps;
-  auto matches = matchKeyFramePoints(*ref, current, options_.referenceRatio, minMatches, mps, lock);
-  if (static_cast<int>(matches.size()) < minMatches &&
-      options_.referenceRetryRatio > options_.referenceRatio) {
-    matches = matchKeyFramePoints(*ref, current, options_.referenceRetryRatio, minMatches, mps, lock);
+  const bool byWords = options_.referenceByWords && vocabulary && !ref->bowFeatures.empty();
+  FeatureVector features;
+  if (byWords) {
+    BowVector bow;
+    vocabulary->transform(current.descriptors, bow, features, KeyFrame::kBowLevelsUp);
+  }
+  auto match = [&](float ratio) {
+    return byWords ? matchKeyFramePointsByWords(*ref, current, features, ratio, mps, lock)
+                   : matchKeyFramePoints(*ref, current, ratio, minMatches, mps, lock);
+  };
+  auto matches = match(options_.referenceRatio);
+  if (static_cast<int>(matches.size()) < minMatches && options_.referenceRetryRatio > options_.referenceRatio) {
+    matches = match(options_.referenceRetryRatio);
     r.referenceRetry = true;
   }
+  r.referenceFallback = true;
+  r.referenceByWords = byWords;
   r.matches = static_cast<int>(matches.size());
   if (static_cast<int>(matches.size()) < minMatches) return false;
   std::fill(current.points.begin(), current.points.end(), nullptr);

@@ -2,7 +2,7 @@
 // FrameTracker: the pose of a frame from the frame before it, the first phase of tracking while the
 // track is good. The motion model (ORB-SLAM2's TrackWithMotionModel: the last frame's points
 // projected with the predicted pose, then pose optimization) and, where it fails, the reference
-// keyframe (TrackReferenceKeyFrame: the reference keyframe's points matched by descriptor). Either
+// keyframe (TrackReferenceKeyFrame: the reference keyframe's points matched by bag of words). Either
 // must then pass the local map's inlier count (LocalMapTracker). Both read the map: the caller
 // holds Map::mutex() shared.
 #include <cstdint>
@@ -36,6 +36,12 @@ struct FrameTrackerOptions {
   // where the pose optimized from the last frame's keeps too few inliers, the reference fallback
   // estimates it from its matches alone (PnP RANSAC)
   bool referencePnP = true;
+  // With a vocabulary, match the reference keyframe's points through its direct index (ORB-SLAM2's
+  // SearchByBoW) instead of against every feature of the frame. Off: on blurred sudden jumps the
+  // blurred descriptors fall under other vocabulary nodes, and matching by words tracks 4 of 12
+  // jumps where the whole-frame search tracks 9 (e2e TheReferenceFallbackTracksMoreSuddenJumps);
+  // useOrbSlam2Fallback turns it on.
+  bool referenceByWords = false;
   // inliers of the pose optimization either way needs (ORB-SLAM2: 10)
   int minInliers = 10;
   // Throws Error naming the option (FrameTrackerOptions::<field>).
@@ -53,11 +59,13 @@ class FrameTracker {
   // afterSynthesized) by projection. True when the optimized pose keeps minInliers.
   bool trackWithMotionModel(Frame& current, const Frame& last, const Frame& lastReal, const SE3& velocity,
                             FrameResult& r, const MapReadLock& lock) const;
-  // Matches the reference keyframe's points by descriptor (retrying with the looser ratio) and
-  // optimizes the pose from last's (or the keyframe's); with referencePnP, PnP on the matches where
-  // that keeps too few inliers. False without a reference keyframe.
-  bool trackReferenceKeyFrame(Frame& current, const Frame& last, const KeyFrame* reference, FrameResult& r,
-                              const MapReadLock& lock) const;
+  // Matches the reference keyframe's points by descriptor (through the vocabulary's direct index
+  // when one is given, the keyframe has its bag-of-words vectors and referenceByWords; retrying
+  // with the looser ratio) and optimizes the pose from last's (or the keyframe's); with
+  // referencePnP, PnP on the matches where that keeps too few inliers. False without a reference
+  // keyframe.
+  bool trackReferenceKeyFrame(Frame& current, const Frame& last, const KeyFrame* reference,
+                              const Vocabulary* vocabulary, FrameResult& r, const MapReadLock& lock) const;
 
  private:
   FrameTrackerOptions options_;

@@ -107,30 +107,13 @@ KeyFrame* Relocalizer::byPlace(Frame& current, const std::set<KeyFrame*, ById>& 
   BowVector bow;
   FeatureVector features;
   voc->transform(current.descriptors, bow, features, KeyFrame::kBowLevelsUp);
-  std::vector<float> frameAngles(current.keysUn.size());
-  for (std::size_t i = 0; i < frameAngles.size(); ++i) frameAngles[i] = current.keysUn[i].angle;
-  BowMatchOptions bo;
-  bo.nnRatio = options_.placeRatio;
   for (KeyFrame* kf : relocalizationCandidatesOf(map_, bow)) {
     if (tried.count(kf)) continue;
     ++r.placeCandidates;
-    std::vector<uint8_t> usable(kf->size(), 0);
-    std::vector<float> kfAngles(kf->size());
-    for (int i = 0; i < kf->size(); ++i) {
-      usable[i] = kf->points[i] && !kf->points[i]->bad;
-      kfAngles[i] = kf->keysUn[i].angle;
-    }
-    std::vector<int> byWord;
-    if (matchByWords(kf->bowFeatures, kf->descriptors, kfAngles, usable, features, current.descriptors, frameAngles,
-                     bo, byWord) < options_.minMatches)
-      continue;
-    std::vector<cv::DMatch> matches;
     std::vector<MapPoint*> mps;
-    for (int i = 0; i < kf->size(); ++i)
-      if (byWord[i] >= 0) {
-        matches.emplace_back(static_cast<int>(mps.size()), byWord[i], 0.f);
-        mps.push_back(kf->points[i]);
-      }
+    const std::vector<cv::DMatch> matches =
+        matchKeyFramePointsByWords(*kf, current, features, options_.placeRatio, mps, lock);
+    if (static_cast<int>(matches.size()) < options_.minMatches) continue;
     int good = poseFromMatches(current, matches, mps, seed_, lock);
     if (good < options_.minInliers) continue;
     dropOutliers(current);
