@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include <gtest/gtest.h>
+
 #include "util/error.hpp"
 
 #include <sys/wait.h>
@@ -44,6 +46,17 @@ CommandResult runShell(const std::string& command) {
   int status = ::pclose(p);
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+void expectOneLineError(const CommandResult& r, const std::string& mustContain, const std::string& context) {
+  EXPECT_EQ(r.exitCode, 2) << context << "\n" << r.output;
+  std::string out = r.output;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  EXPECT_FALSE(out.empty()) << context;
+  EXPECT_EQ(out.find('\n'), std::string::npos) << context << "\n" << r.output;
+  EXPECT_EQ(out.rfind("interpslam: error: ", 0), 0u) << context << "\n" << r.output;
+  EXPECT_NE(out.find(mustContain), std::string::npos)
+      << context << "\nexpected '" << mustContain << "' in: " << r.output;
 }
 
 void writeText(const fs::path& path, const std::string& text) {

@@ -25,6 +25,10 @@ struct CommandResult {
 
 // Runs the interpslam command line with the given argument string (shell syntax).
 CommandResult runCli(const std::string& args);
+// The command line's answer to bad input: exit code 2 and exactly one line of output, the
+// "interpslam: error: " line, which contains mustContain (context: printed with a failure).
+void expectOneLineError(const CommandResult& r, const std::string& mustContain, const std::string& context = "");
+
 // Runs a shell command line (sh -c) with " 2>&1" appended: stdout and stderr together.
 CommandResult runShell(const std::string& command);
 

@@ -49,15 +49,6 @@ std::string listedFile(const fs::path& index, int n) {
   return {};
 }
 
-void expectOneLineError(const CommandResult& r, const std::string& mustContain) {
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  std::string out = r.output;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  EXPECT_EQ(out.find('\n'), std::string::npos) << r.output;
-  EXPECT_NE(out.find("interpslam: error: "), std::string::npos) << r.output;
-  EXPECT_NE(out.find(mustContain), std::string::npos) << "expected '" << mustContain << "' in: " << r.output;
-}
-
 // results.json, results.csv and table.md say the same of every cell; returns the JSON.
 json expectResultsAgree(const fs::path& out) {
   const json j = json::parse(readText(out / "results.json"));

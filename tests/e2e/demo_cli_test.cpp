@@ -73,11 +73,6 @@ TEST(DemoCli, BadOptionsAreOneLineExitTwo) {
       {"demo --scenario spin --burst-ramp 5" + o, "--burst-ramp"},
       {"demo --texture wood" + o, "--texture"},         {"demo --room-scale 0" + o, "--room-scale"},         {"demo --exposure 2" + o, "--exposure"},
   };
-  for (const auto& c : cases) {
-    auto r = runCli(c.args);
-    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
-  }
+  for (const auto& c : cases) expectOneLineError(runCli(c.args), c.expect, c.args);
   EXPECT_TRUE(fs::is_empty(out.path()));
 }

@@ -20,6 +20,7 @@ using namespace interpslam;
 using interpslam::test::runCli;
 using interpslam::test::TempDir;
 using interpslam::test::writeText;
+using interpslam::test::expectOneLineError;
 
 namespace {
 
@@ -51,16 +52,6 @@ void writePair(const TempDir& dir, int n = 100) {
 }
 
 std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-// Exit code 2 and exactly one line of output.
-void expectOneLineError(const test::CommandResult& r, const std::string& mustContain) {
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  std::string out = r.output;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  EXPECT_FALSE(out.empty());
-  EXPECT_EQ(out.find('\n'), std::string::npos) << r.output;
-  EXPECT_NE(out.find(mustContain), std::string::npos) << "expected '" << mustContain << "' in: " << r.output;
-}
 
 // Ground truth (a 3D curve, 30 Hz, 20 s) and an estimate moved rigidly and scaled by 1 / s_k in
 // 4-s window k, s_k = 1.2, 1.6, 2.0, 2.4, 2.8: window scales s_k, drift 2.8 / 1.2.

@@ -477,10 +477,7 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-frames 0" + o, "--max-frames"},
   };
   for (const auto& c : cases) {
-    auto r = runCli(c.args);
-    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
-    EXPECT_EQ(lines(r.output), 1) << c.args << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    expectOneLineError(runCli(c.args), c.expect, c.args);
     EXPECT_FALSE(fs::exists(out / "trajectory.txt")) << c.args;
     EXPECT_FALSE(fs::exists(out / "stats.json")) << c.args;
   }
@@ -509,8 +506,7 @@ TEST_F(RunCli, CorruptImageMidwayFailsCleanly) {
   writeText(t / "seq" / victim, "garbage");
   auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
                   "' --out '" + (t / "out").string() + "' --quiet --sequential");
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_NE(r.output.find("cannot read image"), std::string::npos) << r.output;
+  expectOneLineError(r, "cannot read image");
   EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt"));
   EXPECT_FALSE(fs::exists(t / "out" / "stats.json"));
 }
@@ -549,9 +545,7 @@ TEST_F(RunCli, UnusableImagesMidwayAreOneLineErrors) {
     c.spoil(t / "seq");
     auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
                     "' --out '" + (t / "out").string() + "' --quiet --sequential --vocab none");
-    EXPECT_EQ(r.exitCode, 2) << c.what << "\n" << r.output;
-    EXPECT_EQ(lines(r.output), 1) << c.what << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << "\n" << r.output;
+    expectOneLineError(r, c.expect, c.what);
     EXPECT_FALSE(fs::exists(t / "out" / "trajectory.txt")) << c.what;
     EXPECT_FALSE(fs::exists(t / "out" / "stats.json")) << c.what;
   }

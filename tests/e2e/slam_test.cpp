@@ -622,7 +622,9 @@ TEST(SlamE2E, RevisitingARoomLapAfterLapKeepsTheMapBounded) {
   // keyframe culling removes what it adds, so the map stops growing (measured: 30, 43, 48, 49, 49
   // keyframes and 2487, 2968, 2937, 3007, 3007 points at the ends of laps 1-5, the same through lap
   // 8; without loop closing each lap maps the room again, 62 keyframes and 5000 points per 1000
-  // frames: docs/measurements.md "Long runs"). Sequential, so the counts are the same in every run.
+  // frames: docs/measurements.md "Long runs"). Without keyframe culling the map keeps growing after
+  // the loop, slowly (measured 2026-12-18: 30, 43, 48, 51, 52 keyframes), so the bound is tight: at
+  // most 2 keyframes more than after lap 3. Sequential, so the counts are the same in every run.
   auto vocabulary = shippedVocabulary();
   ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
   ScenarioOptions so;
@@ -653,6 +655,7 @@ TEST(SlamE2E, RevisitingARoomLapAfterLapKeepsTheMapBounded) {
   system.finish();
   EXPECT_EQ(tracked, static_cast<std::size_t>(sc.frames()));
   EXPECT_GE(system.loopStats().loops.size(), 1u) << "no loop closed";
-  EXPECT_LE(mostKeyFrames, keyFramesAfterThree + keyFramesAfterThree / 10) << "the map grows lap after lap";
+  EXPECT_LE(mostKeyFrames, keyFramesAfterThree + 2) << "the map grows lap after lap";
+  EXPECT_GT(system.mappingStats().keyFramesCulled, 0u) << "keyframe culling never ran";
   EXPECT_LE(mostPoints, pointsAfterThree + pointsAfterThree / 10) << "the map grows lap after lap";
 }
