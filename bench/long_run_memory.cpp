@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <shared_mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -37,6 +38,8 @@ struct Sample {
   double rssMb;
   std::size_t keyFrames, mapPoints, tracked;
   double fps;
+  // made since the start, culled ones included (they stay allocated: map/map.hpp)
+  std::uint64_t keyFramesCreated, pointsCreated;
 };
 
 double residentMb() {
@@ -147,25 +150,35 @@ int main(int argc, char** argv) {
     std::vector<Sample> samples;
     std::size_t tracked = 0;
     const auto t0 = std::chrono::steady_clock::now();
-    std::printf("%8s %10s %10s %10s %8s %8s\n", "frame", "rss_MiB", "keyframes", "points", "tracked", "fps");
+    std::printf("%8s %10s %10s %10s %8s %8s %10s %10s\n", "frame", "rss_MiB", "keyframes", "points", "tracked", "fps",
+              "kf_made", "pts_made");
     for (int i = 0; i < frames; ++i) {
       RenderedImage f = sc.renderFrame(i);
       FrameResult r = system.track(f.colour, f.depth, sc.timeAt(i));
       tracked += r.tracked;
       if ((i + 1) % every == 0 || i + 1 == frames) {
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        samples.push_back({i + 1, residentMb(), system.numKeyFrames(), system.numMapPoints(), tracked, (i + 1) / s});
+        std::uint64_t kfMade = 0, ptMade = 0;
+        {
+          std::shared_lock lock(system.map().mutex());
+          kfMade = system.map().keyFramesCreated();
+          ptMade = system.map().pointsCreated();
+        }
+        samples.push_back(
+            {i + 1, residentMb(), system.numKeyFrames(), system.numMapPoints(), tracked, (i + 1) / s, kfMade, ptMade});
         const Sample& m = samples.back();
-        std::printf("%8d %10.1f %10zu %10zu %8zu %8.1f\n", m.frame, m.rssMb, m.keyFrames, m.mapPoints, m.tracked, m.fps);
+        std::printf("%8d %10.1f %10zu %10zu %8zu %8.1f %10llu %10llu\n", m.frame, m.rssMb, m.keyFrames, m.mapPoints,
+                    m.tracked, m.fps, static_cast<unsigned long long>(m.keyFramesCreated),
+                    static_cast<unsigned long long>(m.pointsCreated));
         std::fflush(stdout);
       }
     }
     system.finish();
     std::ostringstream csv;
-    csv << "frame,rss_mib,keyframes,map_points,tracked,fps\n";
+    csv << "frame,rss_mib,keyframes,map_points,tracked,fps,keyframes_created,points_created\n";
     for (const Sample& m : samples)
       csv << m.frame << "," << m.rssMb << "," << m.keyFrames << "," << m.mapPoints << "," << m.tracked << "," << m.fps
-          << "\n";
+          << "," << m.keyFramesCreated << "," << m.pointsCreated << "\n";
     writeFileAtomic(fs::path(out) / "memory.csv", csv.str());
     writeFileAtomic(fs::path(out) / "memory.svg",
                     svg(samples, scenario + " " + std::to_string(width) + "x" + std::to_string(height) + ", RGB-D, " +
