@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "eval/ate.hpp"
+#include "eval/scale_drift.hpp"
 #include "interpolation/interpolator.hpp"
 #include "interpolation/scheduler.hpp"
 #include "io/dataset.hpp"
@@ -292,6 +293,15 @@ std::string publishedText(const PublishedResult& p) {
 }
 
 // The published columns' labels, in order of first appearance over the rows.
+// Whether some run has a scale drift (monocular): the tracking table and the CSV get its column.
+bool anyScaleDrift(const CompareResults& res) {
+  for (const auto& row : res.rows)
+    for (const auto& cell : row.cells)
+      for (const auto& r : cell.runs)
+        if (r.scaleDrift) return true;
+  return false;
+}
+
 std::vector<std::string> publishedLabels(const CompareResults& res) {
   std::vector<std::string> labels;
   for (const auto& row : res.rows)
@@ -555,8 +565,9 @@ Spread spreadOf(std::vector<double> v) {
 
 // Medians over the finished runs of a cell.
 CellStats cellStats(const CompareCell& c) {
-  std::vector<double> pct, resets, synth, ms, interp;
+  std::vector<double> pct, resets, synth, ms, interp, drift;
   for (const auto& r : c.runs) {
+    if (r.scaleDrift) drift.push_back(*r.scaleDrift);
     if (!finishedRun(r)) continue;
     pct.push_back(r.frames ? 100.0 * r.tracked / r.frames : 0.0);
     resets.push_back(static_cast<double>(r.resets));
@@ -571,6 +582,7 @@ CellStats cellStats(const CompareCell& c) {
   s.synthesized = spreadOf(synth);
   s.trackingMs = spreadOf(ms);
   s.interpolationMs = spreadOf(interp);
+  s.scaleDrift = spreadOf(drift);
   return s;
 }
 
@@ -648,6 +660,7 @@ RunOutcome evaluateRunWith(const Trajectory* gt, const CompareRun& run) {
     }
     r.ateRmse = ate.stats.rmse;
     r.status = RunStatus::Ok;
+    if (r.mode == "mono") r.scaleDrift = computeScaleDrift(*gt, est, ate.matches, kCompareScaleWindowSeconds).drift;
   } catch (const Error& e) {
     r.status = RunStatus::Lost;
     r.note = e.what();
@@ -769,22 +782,32 @@ std::string formatTableMarkdown(const CompareResults& res) {
     for (std::size_t i = 0; i < res.missing.size(); ++i) os << (i ? ", " : "") << markdownEscape(res.missing[i]);
     os << ".";
   }
+  const bool drift = anyScaleDrift(res);
   os << "\n\n## Tracking\n\n| sequence | config | tracked | resets | synthesized | tracking ms/frame | "
-        "interpolation ms/frame |\n|---|---|---:|---:|---:|---:|---:|\n";
+        "interpolation ms/frame |"
+     << (drift ? " scale drift |" : "") << "\n|---|---|---:|---:|---:|---:|---:|" << (drift ? "---:|" : "") << "\n";
   for (const auto& row : res.rows)
     for (const auto& cell : row.cells) {
       const CellStats s = cellStats(cell);
       os << "| " << markdownEscape(row.sequence) << " | " << cell.config << " |";
       if (s.finished == 0) {
-        os << " " << formatAteCell(cell, row.hasGroundTruth, res.repeat) << " | | | | |\n";
+        os << " " << formatAteCell(cell, row.hasGroundTruth, res.repeat) << " | | | | |" << (drift ? " |" : "") << "\n";
         continue;
       }
       os << " " << fixed(s.trackedPct.median, 1) << "% | " << countText(s.resets.median) << " | "
          << countText(s.synthesized.median) << " | " << fixed(s.trackingMs.median, 1) << " | "
-         << fixed(s.interpolationMs.median, 1) << " |\n";
+         << fixed(s.interpolationMs.median, 1) << " |";
+      if (drift) os << " " << (s.scaleDrift.count ? fixed(s.scaleDrift.median, 2) : std::string()) << " |";
+      os << "\n";
     }
   os << "\nTracking ms/frame: the mean time of tracking a real frame; interpolation ms/frame: the time spent "
         "synthesizing frames (all attempts) over the real frames.";
+  if (drift) {
+    char w[32];
+    std::snprintf(w, sizeof w, "%.0f", kCompareScaleWindowSeconds);
+    os << " Scale drift (monocular runs): the largest over the smallest Sim3 scale of " << w
+       << "-s windows (`eval --scale-windows " << w << "`; 1 when the scale holds).";
+  }
   if (res.repeat > 1) os << " Medians over the repeats that finished.";
   os << "\n";
   return os.str();
@@ -793,9 +816,10 @@ std::string formatTableMarkdown(const CompareResults& res) {
 std::string resultsCsv(const CompareResults& res) {
   std::ostringstream os;
   const bool withPublished = !publishedLabels(res).empty();
+  const bool withDrift = anyScaleDrift(res);
   os << "sequence,config,status,runs,usable,ate_rmse_median,ate_rmse_min,ate_rmse_max,tracked_pct,resets,"
         "synthesized,tracking_ms_per_frame,interpolation_ms_per_frame,cell"
-     << (withPublished ? ",published" : "") << "\n";
+     << (withDrift ? ",scale_drift" : "") << (withPublished ? ",published" : "") << "\n";
   for (const auto& row : res.rows)
     for (const auto& cell : row.cells) {
       const auto ate = cellAte(cell);
@@ -812,6 +836,8 @@ std::string resultsCsv(const CompareResults& res) {
          << csvNumber(any ? std::optional(s.trackingMs.median) : std::nullopt, 3) << ","
          << csvNumber(any ? std::optional(s.interpolationMs.median) : std::nullopt, 3) << ","
          << csvField(formatAteCell(cell, row.hasGroundTruth, res.repeat));
+      if (withDrift)
+        os << "," << csvNumber(s.scaleDrift.count ? std::optional(s.scaleDrift.median) : std::nullopt, 3);
       if (withPublished) {
         // a preset's published results: "paper ORB-SLAM2 0.3077; paper InterpolationSLAM 0.3545"
         std::string published;
@@ -845,6 +871,7 @@ std::string resultsJson(const CompareResults& res) {
                         {"tracking_ms_per_frame", r.trackingMsPerFrame},
                         {"interpolation_ms_per_frame", r.interpolationMsPerFrame},
                         {"ate_rmse", r.ateRmse ? json(*r.ateRmse) : json(nullptr)},
+                        {"scale_drift", r.scaleDrift ? json(*r.scaleDrift) : json(nullptr)},
                         {"ate_pairs", r.atePairs},
                         {"note", r.note}});
       }
@@ -858,6 +885,7 @@ std::string resultsJson(const CompareResults& res) {
           {"synthesized", any ? spreadJson(s.synthesized) : json(nullptr)},
           {"tracking_ms_per_frame", any ? spreadJson(s.trackingMs) : json(nullptr)},
           {"interpolation_ms_per_frame", any ? spreadJson(s.interpolationMs) : json(nullptr)},
+          {"scale_drift", s.scaleDrift.count ? spreadJson(s.scaleDrift) : json(nullptr)},
           {"runs", runs}};
     }
     seqs.push_back({{"name", row.sequence},

@@ -18,7 +18,7 @@
 // with the spread (min-max); `-` where tracking was lost for good (fewer than kMinTrackedFraction
 // of the frames tracked, or no trajectory pose matched to the ground truth); the best value of a
 // row in bold. A second table gives tracked %, resets, synthesized frames, tracking ms/frame
-// and interpolation ms/frame.
+// and interpolation ms/frame, and, where a run is monocular, its scale drift over 4-s windows.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -32,6 +32,10 @@ namespace interpslam {
 // A run that tracked fewer than this fraction of its frames lost tracking for good: its ATE
 // (over the few frames it kept) is not comparable and the cell says `-`.
 inline constexpr double kMinTrackedFraction = 0.5;
+
+// Monocular runs: the scale drift (largest over smallest Sim3 scale of windows of this many seconds,
+// as `eval --scale-windows`) goes into the tracking table.
+inline constexpr double kCompareScaleWindowSeconds = 4.0;
 
 // Exit code of compare when every run finished but some failed (their cells say so); 0 when all
 // succeeded; bad input is 2 (interpslam::Error).
@@ -162,6 +166,7 @@ struct RunOutcome {
   double trackingMsPerFrame = 0;       // stats.json tracking_ms mean (a real frame)
   double interpolationMsPerFrame = 0;  // interpolation total_ms (synthesizing, all attempts) / frames
   std::optional<double> ateRmse;       // Ok only
+  std::optional<double> scaleDrift;    // Ok monocular runs with at least two usable 4-s windows
   std::size_t atePairs = 0;
   std::string note;  // why Lost / Failed / Missing, in words
 };
@@ -199,6 +204,7 @@ std::optional<Spread> cellAte(const CompareCell& cell);
 struct CellStats {
   std::size_t finished = 0;
   Spread trackedPct, resets, synthesized, trackingMs, interpolationMs;
+  Spread scaleDrift;  // over the runs that have one (count 0: none)
 };
 CellStats cellStats(const CompareCell& cell);
 

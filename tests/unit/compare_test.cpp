@@ -176,6 +176,33 @@ TEST(CompareTable, SequenceWithoutGroundTruthShowsTrackedOnly) {
   EXPECT_NE(t.find("No ground truth for nogt: tracked % only."), std::string::npos) << t;
 }
 
+TEST(CompareTable, MonocularRunsGetAScaleDriftColumn) {
+  // RGB-D only: no column (the table above); a monocular run's drift: a column in the tracking
+  // table, the CSV and the JSON, the median over the repeats that have one
+  CompareResults r;
+  r.configs = {"off", "adaptive"};
+  r.repeat = 2;
+  RunOutcome a = ok(0.03), b = ok(0.05), c = ok(0.04), d = ok(0.06);
+  for (RunOutcome* m : {&a, &b, &c, &d}) m->mode = "mono";
+  a.scaleDrift = 1.2;
+  b.scaleDrift = 1.4;
+  c.scaleDrift = 9.0;  // d: fewer than two usable windows, no drift
+  r.rows.push_back({"m", true, {cell("off", {a, b}), cell("adaptive", {c, d})}});
+  const std::string t = formatTableMarkdown(r);
+  EXPECT_NE(t.find("| interpolation ms/frame | scale drift |"), std::string::npos) << t;
+  EXPECT_EQ(lineStarting(t, "| m | off |"), "| m | off | 100.0% | 1 | 12 | 20.5 | 4.2 | 1.30 |") << t;
+  EXPECT_EQ(lineStarting(t, "| m | adaptive |"), "| m | adaptive | 100.0% | 1 | 12 | 20.5 | 4.2 | 9.00 |") << t;
+  EXPECT_NE(t.find("Scale drift (monocular runs)"), std::string::npos) << t;
+  const auto csv = lines(resultsCsv(r));
+  EXPECT_NE(csv[0].find(",cell,scale_drift"), std::string::npos) << csv[0];
+  EXPECT_EQ(csv[1].substr(csv[1].rfind(',') + 1), "1.300") << csv[1];
+  const auto j = nlohmann::json::parse(resultsJson(r));
+  EXPECT_DOUBLE_EQ(j["sequences"][0]["cells"]["off"]["scale_drift"]["median"].get<double>(), 1.3);
+  EXPECT_TRUE(j["sequences"][0]["cells"]["adaptive"]["runs"][1]["scale_drift"].is_null());
+  EXPECT_EQ(formatTableMarkdown(sample()).find("scale drift"), std::string::npos);
+  EXPECT_EQ(resultsCsv(sample()).find("scale_drift"), std::string::npos);
+}
+
 TEST(CompareCsv, OneRowPerCellAgreeingWithTheTable) {
   const std::string csv = resultsCsv(sample());
   const auto l = lines(csv);
