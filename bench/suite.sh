@@ -60,6 +60,8 @@ for r in "${renders[@]}"; do
     # shellcheck disable=SC2086
     "$cli" synth $args ${frames[@]+"${frames[@]}"} --out "$dir" --quiet
     echo "$want" >"$stamp"
+    # runs of an older render of this name are not results of this one (compare would resume them)
+    rm -rf "$out/rgbd-and-renders/runs/$name"
   fi
   rgbd+=(--dataset "$dir")
   rendered+=("| $name | \`interpslam synth $args${frames[*]:+ ${frames[*]}}\` |")
