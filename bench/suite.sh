@@ -85,7 +85,8 @@ status=0
   ${runargs[@]+"${runargs[@]}"} >/dev/null || status=$?
 if [ ${#mono[@]} -gt 0 ]; then
   if [ "$quick" -eq 1 ]; then margs=(-- --max-frames 60 --mode mono); else margs=(-- --mode mono); fi
-  "$cli" compare "${mono[@]}" --configs off,adaptive -j "$jobs" --out "$out/mono-real" "${margs[@]}" >/dev/null ||
+  # monocular runs depend on the RANSAC seed (the two-view initialization): three seeds, median and spread
+  "$cli" compare "${mono[@]}" --configs off,adaptive --repeat 3 -j "$jobs" --out "$out/mono-real" "${margs[@]}" >/dev/null ||
     status=$?
 fi
 [ "$status" -eq 0 ] || [ "$status" -eq 3 ] || { echo "suite.sh: compare failed (exit $status)" >&2; exit "$status"; }
@@ -123,7 +124,7 @@ tmp="$results.tmp.$$"
   sed 's/^## /### /' "$out/rgbd-and-renders/table.md"
   if [ ${#mono[@]} -gt 0 ]; then
     echo
-    echo "## Monocular on the real handheld sequences (\`--mode mono\`)"
+    echo "## Monocular on the real handheld sequences (\`--mode mono\`, RANSAC seeds 0, 1, 2)"
     echo
     sed 's/^## /### /' "$out/mono-real/table.md"
   fi
