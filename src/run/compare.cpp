@@ -292,7 +292,6 @@ std::string publishedText(const PublishedResult& p) {
   return buf;
 }
 
-// The published columns' labels, in order of first appearance over the rows.
 // Whether some run has a scale drift (monocular): the tracking table and the CSV get its column.
 bool anyScaleDrift(const CompareResults& res) {
   for (const auto& row : res.rows)
@@ -302,6 +301,7 @@ bool anyScaleDrift(const CompareResults& res) {
   return false;
 }
 
+// The published columns' labels, in order of first appearance over the rows.
 std::vector<std::string> publishedLabels(const CompareResults& res) {
   std::vector<std::string> labels;
   for (const auto& row : res.rows)
