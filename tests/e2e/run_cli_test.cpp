@@ -555,30 +555,34 @@ TEST(RunFeatureless, FeaturelessFramesAreLostThenFoundAgain) {
   // The robot's path, 170 frames at 320x240; frames 140-144 (driving on after its first turn)
   // all white, then all black (no features at all): tracked as lost, not an error, and once the
   // images come back the camera is relocalized in the map it had (more than 5 keyframes by then,
-  // so no reset)
+  // so no reset); with the sturdy fallback and with ORB-SLAM2's (which matches through the vocabulary)
   TempDir base;
   auto s = runCli("synth pioneer --out '" + (base / "seq").string() + "' --frames 170 --size 320x240 --quiet");
   ASSERT_EQ(s.exitCode, 0) << s.output;
-  for (const int value : {255, 0}) {
-    TempDir t;
-    fs::copy(base / "seq", t / "seq", fs::copy_options::recursive);
-    for (int n = 141; n <= 145; ++n)
-      cv::imwrite((t / "seq" / listedFile(t / "seq" / "rgb.txt", n)).string(),
-                  cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(value)));
-    auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
-                    "' --out '" + (t / "out").string() + "' --quiet --sequential");
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    auto j = nlohmann::json::parse(readText(t / "out" / "stats.json"));
-    const auto& pf = j["per_frame"];
-    ASSERT_EQ(pf.size(), 170u);
-    for (int i = 140; i < 145; ++i) {
-      EXPECT_FALSE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
-      EXPECT_EQ(pf[i]["keypoints"], 0) << "frame " << i;
+  for (const std::string fallback : {"sturdy", "orbslam2"}) {
+    for (const int value : {255, 0}) {
+      TempDir t;
+      fs::copy(base / "seq", t / "seq", fs::copy_options::recursive);
+      for (int n = 141; n <= 145; ++n)
+        cv::imwrite((t / "seq" / listedFile(t / "seq" / "rgb.txt", n)).string(),
+                    cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(value)));
+      auto r = runCli("run --dataset '" + (t / "seq").string() + "' --settings '" + (t / "seq" / "settings.yaml").string() +
+                      "' --out '" + (t / "out").string() + "' --quiet --sequential --fallback " + fallback);
+      ASSERT_EQ(r.exitCode, 0) << r.output;
+      auto j = nlohmann::json::parse(readText(t / "out" / "stats.json"));
+      const auto& pf = j["per_frame"];
+      ASSERT_EQ(pf.size(), 170u);
+      EXPECT_EQ(j["fallback"], fallback);
+      for (int i = 140; i < 145; ++i) {
+        EXPECT_FALSE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
+        EXPECT_EQ(pf[i]["keypoints"], 0) << "frame " << i;
+      }
+      for (int i = 146; i < 170; ++i) EXPECT_TRUE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
+      EXPECT_EQ(j["resets"], 0) << value;
+      EXPECT_GE(j["relocalized"].get<int>(), 1) << value;
+      std::printf("  %s, value %d: %d of 170 tracked, %d relocalized\n", fallback.c_str(), value,
+                  j["tracked"].get<int>(), j["relocalized"].get<int>());
     }
-    for (int i = 146; i < 170; ++i) EXPECT_TRUE(pf[i]["tracked"].get<bool>()) << "frame " << i << " value " << value;
-    EXPECT_EQ(j["resets"], 0) << value;
-    EXPECT_GE(j["relocalized"].get<int>(), 1) << value;
-    std::printf("  value %d: %d of 170 tracked, %d relocalized\n", value, j["tracked"].get<int>(), j["relocalized"].get<int>());
   }
 }
 

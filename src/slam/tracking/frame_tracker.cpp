@@ -91,7 +91,8 @@ bool FrameTracker::trackReferenceKeyFrame(Frame& current, const Frame& last, con
   if (!ref) return false;
   const int minMatches = options_.referenceMinMatches;
   std::vector<MapPoint*> mps;
-  const bool byWords = options_.referenceByWords && vocabulary && !ref->bowFeatures.empty();
+  const bool byWords =
+      options_.referenceByWords && vocabulary && !ref->bowFeatures.empty() && !current.descriptors.empty();
   FeatureVector features;
   if (byWords) {
     BowVector bow;
