@@ -55,18 +55,20 @@ std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& fra
   return OrbMatcher::matchBruteForce(kps, descs, frame.keysUn, frame.descriptors, bo);
 }
 
+std::vector<float> keypointAngles(const std::vector<cv::KeyPoint>& keys) {
+  std::vector<float> angles(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) angles[i] = keys[i].angle;
+  return angles;
+}
+
 std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Frame& frame,
-                                                   const FeatureVector& frameFeatures, float nnRatio,
+                                                   const FeatureVector& frameFeatures,
+                                                   const std::vector<float>& frameAngles, float nnRatio,
                                                    std::vector<MapPoint*>& points, const MapReadLock&) {
   points.clear();
   std::vector<uint8_t> usable(kf.size(), 0);
-  std::vector<float> kfAngles(kf.size());
-  for (int i = 0; i < kf.size(); ++i) {
-    usable[i] = kf.points[i] && !kf.points[i]->bad;
-    kfAngles[i] = kf.keysUn[i].angle;
-  }
-  std::vector<float> frameAngles(frame.keysUn.size());
-  for (std::size_t i = 0; i < frameAngles.size(); ++i) frameAngles[i] = frame.keysUn[i].angle;
+  for (int i = 0; i < kf.size(); ++i) usable[i] = kf.points[i] && !kf.points[i]->bad;
+  const std::vector<float> kfAngles = keypointAngles(kf.keysUn);
   BowMatchOptions bo;
   bo.nnRatio = nnRatio;
   std::vector<int> byWord;

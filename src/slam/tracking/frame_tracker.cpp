@@ -94,12 +94,14 @@ bool FrameTracker::trackReferenceKeyFrame(Frame& current, const Frame& last, con
   const bool byWords =
       options_.referenceByWords && vocabulary && !ref->bowFeatures.empty() && !current.descriptors.empty();
   FeatureVector features;
+  std::vector<float> angles;
   if (byWords) {
     BowVector bow;
     vocabulary->transform(current.descriptors, bow, features, KeyFrame::kBowLevelsUp);
+    angles = keypointAngles(current.keysUn);
   }
   auto match = [&](float ratio) {
-    return byWords ? matchKeyFramePointsByWords(*ref, current, features, ratio, mps, lock)
+    return byWords ? matchKeyFramePointsByWords(*ref, current, features, angles, ratio, mps, lock)
                    : matchKeyFramePoints(*ref, current, ratio, minMatches, mps, lock);
   };
   auto matches = match(options_.referenceRatio);

@@ -2,7 +2,7 @@
 // FrameTracker: the pose of a frame from the frame before it, the first phase of tracking while the
 // track is good. The motion model (ORB-SLAM2's TrackWithMotionModel: the last frame's points
 // projected with the predicted pose, then pose optimization) and, where it fails, the reference
-// keyframe (TrackReferenceKeyFrame: the reference keyframe's points matched by bag of words). Either
+// keyframe (TrackReferenceKeyFrame: the reference keyframe's points matched by descriptor). Either
 // must then pass the local map's inlier count (LocalMapTracker). Both read the map: the caller
 // holds Map::mutex() shared.
 #include <cstdint>

@@ -107,12 +107,13 @@ KeyFrame* Relocalizer::byPlace(Frame& current, const std::set<KeyFrame*, ById>& 
   BowVector bow;
   FeatureVector features;
   voc->transform(current.descriptors, bow, features, KeyFrame::kBowLevelsUp);
+  const std::vector<float> frameAngles = keypointAngles(current.keysUn);
   for (KeyFrame* kf : relocalizationCandidatesOf(map_, bow)) {
     if (tried.count(kf)) continue;
     ++r.placeCandidates;
     std::vector<MapPoint*> mps;
     const std::vector<cv::DMatch> matches =
-        matchKeyFramePointsByWords(*kf, current, features, options_.placeRatio, mps, lock);
+        matchKeyFramePointsByWords(*kf, current, features, frameAngles, options_.placeRatio, mps, lock);
     if (static_cast<int>(matches.size()) < options_.minMatches) continue;
     int good = poseFromMatches(current, matches, mps, seed_, lock);
     if (good < options_.minInliers) continue;
