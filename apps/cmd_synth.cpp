@@ -29,6 +29,7 @@ struct SynthArgs {
   double roomScale = 1.0;
   double repeatFacades = 0.0;
   int jpeg = 0;
+  double depthNoise = 0.0, depthDistortion = 0.0;
   std::string layout;
   bool quiet = false;
 };
@@ -74,6 +75,8 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   o.roomScale = a.roomScale;
   o.repeatFacades = a.repeatFacades;
   o.jpegQuality = a.jpeg;
+  o.depthNoise = a.depthNoise;
+  o.depthDistortion = a.depthDistortion;
   SequenceLayout layout = a.layout.empty() ? defaultLayout(kind) : parseSequenceLayout(a.layout);
 
   Scenario scenario(kind, o);
@@ -83,9 +86,13 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   progress.finish();
   std::printf("synth %s: %d frames %dx%d (%.1f s at %.0f Hz), %s layout in %s\n", scenario.name().c_str(), s.frames,
               s.width, s.height, s.seconds, s.fps, sequenceLayoutName(s.layout).c_str(), s.out.string().c_str());
-  std::printf("  path %.2f m, max rotation %.4f rad/frame, rate %.3f, noise %.1f, blur %d%s\n", s.pathLength,
+  char depthNoise[64] = "";
+  if (o.depthNoise > 0 || o.depthDistortion > 0)
+    std::snprintf(depthNoise, sizeof depthNoise, ", depth noise %.4f, distortion %.4f m at 1 m", o.depthNoise,
+                  o.depthDistortion);
+  std::printf("  path %.2f m, max rotation %.4f rad/frame, rate %.3f, noise %.1f, blur %d%s%s\n", s.pathLength,
               s.maxRotationPerFrame, scenario.rate(), o.noiseSigma, o.blurSamples,
-              o.jpegQuality > 0 ? (", jpeg " + std::to_string(o.jpegQuality)).c_str() : "");
+              o.jpegQuality > 0 ? (", jpeg " + std::to_string(o.jpegQuality)).c_str() : "", depthNoise);
   std::printf("  render %.1f frames/s (%.1f ms/frame), total %.1f s\n", s.renderFps,
               s.frames > 0 ? 1000.0 * s.renderSeconds / s.frames : 0.0, s.totalSeconds);
   return 0;
@@ -137,6 +144,12 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--jpeg", args->jpeg,
                   "JPEG quality 1..100: each colour frame passes through JPEG at it (the artefacts of recompressed "
                   "RGB, as in TUM's sequences; the files stay PNG); default 0: none");
+  app->add_option("--depth-noise", args->depthNoise,
+                  "RGB-D depth noise like a Kinect v1's: Gaussian, sigma = this x depth^2 metres (0.0014: 1.4 mm at "
+                  "1 m, 13 mm at 3 m); default 0: exact depth");
+  app->add_option("--depth-distortion", args->depthDistortion,
+                  "RGB-D depth distortion like an uncalibrated Kinect v1's: a fixed smooth pattern p(u,v) in -1..1, "
+                  "depth += this x depth^2 x p metres (0.002: up to 2 mm at 1 m, 18 mm at 3 m); default 0: none");
   app->add_option("--layout", args->layout, "tum | kitti (default: tum for room scenarios, kitti for street-turns)");
   app->add_flag("--quiet", args->quiet, "no progress line");
   cmds.push_back({app, [args, app] { return runSynth(*args, *app); }});

@@ -227,6 +227,10 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   requireOption(o.blurSamples >= 1 && o.blurSamples <= 64, "--blur", "samples must be in 1..64 (1: no blur)");
   requireOption(o.jpegQuality >= 0 && o.jpegQuality <= 100, "--jpeg",
                 "quality must be in 1..100 (0: none), got " + std::to_string(o.jpegQuality));
+  requireOption(std::isfinite(o.depthNoise) && o.depthNoise >= 0 && o.depthNoise <= 0.1, "--depth-noise",
+                "sigma at 1 m must be in 0..0.1 metres (Kinect v1: about 0.0014)");
+  requireOption(std::isfinite(o.depthDistortion) && o.depthDistortion >= 0 && o.depthDistortion <= 0.1,
+                "--depth-distortion", "amount at 1 m must be in 0..0.1 metres");
   requireOption(std::isfinite(o.exposure) && o.exposure >= 0 && o.exposure <= 1, "--exposure",
                 "must be in 0..1 frame intervals");
   requireOption(std::isfinite(o.start) && o.start >= 0 && o.start <= 1000000, "--start",
@@ -308,6 +312,7 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
     streets.repeatZ = o.repeatFacades;
   }
   scene_ = std::make_shared<const Scene>(street ? buildStreetScene(o.seed, streets) : buildRoomScene(o.seed, room));
+  if (o.depthDistortion > 0) depthPattern_ = depthDistortionPattern(o.width, o.height, o.seed);
 }
 
 SE3 Scenario::scriptPose(double s) const {
@@ -368,6 +373,8 @@ RenderedImage Scenario::renderFrame(int i) const {
     if (depth.empty()) renderer.render(poseAt(i), camera_, nullptr, &depth);
   }
   if (options_.noiseSigma > 0) addImageNoise(colour, options_.noiseSigma, options_.seed, i);
+  if (options_.depthNoise > 0) addDepthNoise(depth, options_.depthNoise, options_.seed, i);
+  if (options_.depthDistortion > 0) addDepthDistortion(depth, depthPattern_, options_.depthDistortion);
   RenderedImage out = toRenderedImage(colour, depth);
   if (options_.jpegQuality > 0) {
     std::vector<std::uint8_t> bytes;
@@ -415,6 +422,54 @@ void addImageNoise(cv::Mat& colourF, double sigma, std::uint64_t seed, int frame
     auto* c = colourF.ptr<cv::Vec3f>(y);
     const float* n = noise.ptr<float>(y);
     for (int x = 0; x < colourF.cols; ++x) c[x] += cv::Vec3f(n[x], n[x], n[x]);
+  }
+}
+
+cv::Mat depthDistortionPattern(int width, int height, std::uint64_t seed) {
+  cv::RNG rng(mixSeed(seed, 0x6469737474ull));
+  // two waves of 0.5..1.5 cycles across the image in random directions and phases
+  double fx[2], fy[2], phase[2];
+  for (int k = 0; k < 2; ++k) {
+    const double angle = rng.uniform(0.0, 2.0 * std::numbers::pi), cycles = rng.uniform(0.5, 1.5);
+    fx[k] = cycles * std::cos(angle) / width;
+    fy[k] = cycles * std::sin(angle) / width;
+    phase[k] = rng.uniform(0.0, 2.0 * std::numbers::pi);
+  }
+  cv::Mat p(height, width, CV_32F);
+  const double cx = 0.5 * width, cy = 0.5 * height, r2max = cx * cx + cy * cy;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double r2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / r2max;  // 0 at the centre, 1 at a corner
+      double v = 0.6 * (2.0 * r2 - 1.0);
+      for (int k = 0; k < 2; ++k) v += 0.2 * std::cos(2.0 * std::numbers::pi * (fx[k] * x + fy[k] * y) + phase[k]);
+      p.at<float>(y, x) = static_cast<float>(v);
+    }
+  return p;
+}
+
+void addDepthDistortion(cv::Mat& depth, const cv::Mat& pattern, double amount) {
+  const float a = static_cast<float>(amount);
+  for (int y = 0; y < depth.rows; ++y) {
+    float* d = depth.ptr<float>(y);
+    const float* p = pattern.ptr<float>(y);
+    for (int x = 0; x < depth.cols; ++x)
+      if (d[x] > 0) d[x] = std::max(d[x] + a * d[x] * d[x] * p[x], 0.5f * d[x]);
+  }
+}
+
+void addDepthNoise(cv::Mat& depth, double sigmaAt1m, std::uint64_t seed, int frame) {
+  cv::RNG rng(mixSeed(mixSeed(seed, 0x6465707468ull), static_cast<std::uint64_t>(frame)));
+  cv::Mat noise(depth.rows, depth.cols, CV_32F);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+  const float k = static_cast<float>(sigmaAt1m);
+  for (int y = 0; y < depth.rows; ++y) {
+    float* d = depth.ptr<float>(y);
+    const float* n = noise.ptr<float>(y);
+    for (int x = 0; x < depth.cols; ++x) {
+      if (!(d[x] > 0)) continue;
+      const float z = d[x] + k * d[x] * d[x] * n[x];
+      d[x] = std::max(z, 0.5f * d[x]);  // a 1-in-10^k tail would turn negative at a huge sigma
+    }
   }
 }
 

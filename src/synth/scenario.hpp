@@ -77,6 +77,19 @@ struct ScenarioOptions {
   // 1..100: each frame's colour image passes through JPEG at this quality (the blocking and ringing
   // of recompressed RGB, as TUM's JPEG-recompressed sequences have); 0: none (lossless frames)
   int jpegQuality = 0;
+  // RGB-D depth noise like a Kinect v1's (Khoshelham and Elberink 2012: axial sigma grows with the
+  // square of the depth, 1.4 mm at 1 m, 13 mm at 3 m for `0.0014`): each valid depth pixel gets
+  // zero-mean Gaussian noise of sigma depthNoise * z^2 metres (z in metres), deterministic per
+  // (seed, frame); 0: exact depth. Without it RGB-D tracking on a render barely drifts, so loop
+  // closing has nothing to correct.
+  double depthNoise = 0.0;
+  // RGB-D depth distortion like an uncalibrated Kinect v1's (Smisek et al. 2011, Herrera et al. 2012:
+  // a fixed, smooth pattern over the image whose error grows with z^2): every frame's depth z at
+  // pixel (u, v) becomes z + depthDistortion * z^2 * p(u, v), with p in -1..1 the same in every frame
+  // (a radial bowl plus two low-frequency waves whose phases come from the seed). The same point
+  // seen at another pixel has another error, so the map bends as the camera moves; this is what
+  // makes RGB-D tracking on a render drift. 0: none.
+  double depthDistortion = 0.0;
   // street-turns only: the buildings along the first street whose middles lie within this many
   // metres of the start reappear, turned half way round, along the third street (a false-loop
   // trap: the same facades in another place; StreetLayout::repeatZ). 0: none.
@@ -109,7 +122,8 @@ class Scenario {
   SE3 poseAt(double s) const { return scriptPose(s + options_.start); }
   double timeAt(double s) const { return s / fps_; }
 
-  // Frame i with the configured blur and noise; depth is always the exact depth at pose i.
+  // Frame i with the configured blur and noise; depth is the exact depth at pose i, plus
+  // depthNoise's noise where it is set.
   RenderedImage renderFrame(int i) const;
   // A sharp, noise-free render at any pose on the path (e.g. the midpoint s = i + 0.5).
   RenderedImage renderAt(double s) const;
@@ -127,6 +141,7 @@ class Scenario {
   double scriptFrames_ = 300.0;
   PlanarMotion motion_;
   double rpyScale_ = 1.0;  // rpy: factor on the rotation amplitudes that makes the peak `rate`
+  cv::Mat depthPattern_;   // depthDistortion's p(u, v); empty without it
   std::shared_ptr<const Scene> scene_;
 };
 
@@ -138,5 +153,12 @@ double pathLength(const Scenario& scenario);
 // Adds zero-mean Gaussian noise (sigma grey levels, the same value on every channel, so the grey
 // image gets sigma too), deterministic per (seed, frame). colourF is CV_32FC3.
 void addImageNoise(cv::Mat& colourF, double sigma, std::uint64_t seed, int frame);
+// Adds zero-mean Gaussian noise of sigma sigmaAt1m * z^2 metres to every depth pixel z > 0 (0 stays
+// 0: no depth), deterministic per (seed, frame); noisy depths stay positive. depth is CV_32F metres.
+void addDepthNoise(cv::Mat& depth, double sigmaAt1m, std::uint64_t seed, int frame);
+// The fixed pattern p(u, v) of ScenarioOptions::depthDistortion (CV_32F, the image's size, values in
+// -1..1, deterministic per seed) and its application: z += amount * z^2 * p where z > 0.
+cv::Mat depthDistortionPattern(int width, int height, std::uint64_t seed);
+void addDepthDistortion(cv::Mat& depth, const cv::Mat& pattern, double amount);
 
 }  // namespace interpslam

@@ -616,6 +616,52 @@ TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
   EXPECT_LT(ate, 0.02) << "ATE rmse " << ate << " m";
 }
 
+TEST(SlamE2E, AnRgbdRoomLoopWithKinectLikeDepthClosesAndHalvesTheError) {
+  // Two turns of the handheld spin (600 frames, 320x240, sequential) with a Kinect v1's depth
+  // errors (`synth --depth-noise 0.0014 --depth-distortion 0.004`): the distortion's fixed pattern
+  // bends the map as the camera turns, so without loop closing the second turn ends far from the
+  // first; with it the return closes a loop with the first turn's keyframes and the global bundle
+  // adjustment pulls the whole trajectory back. Measured 2026-12-18 through `run` at 320x240, seeds
+  // 1-4: 0.0104 / 0.0098 / 0.0068 / 0.0086 m with, 0.0247 / 0.0365 / 0.0233 / 0.0420 m without (at
+  // 640x480 see docs/measurements.md "Loop closing").
+  auto vocabulary = shippedVocabulary();
+  ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
+  ScenarioOptions so;
+  so.frames = 600;
+  so.width = 320;
+  so.height = 240;
+  so.noiseSigma = 2.0;
+  so.depthNoise = 0.0014;
+  so.depthDistortion = 0.004;
+  so.seed = 2;
+  Scenario sc(ScenarioKind::Spin, so);
+  const Trajectory gt = sc.groundTruth();
+  auto runWith = [&](bool loopClosing, LoopClosingStats* stats) {
+    SystemOptions o;
+    o.vocabulary = vocabulary;
+    o.loop.enabled = loopClosing;
+    System system(settingsFor(sc), o);
+    SCOPED_TRACE(loopClosing ? "with loop closing" : "without loop closing");
+    trackFrames(system, sc, 0, sc.frames());  // every frame tracked
+    system.finish();
+    *stats = system.loopStats();
+    return computeAte(gt, system.trajectory(), AlignMode::Se3).stats.rmse;
+  };
+  LoopClosingStats with, without;
+  const double ateWith = runWith(true, &with), ateWithout = runWith(false, &without);
+  std::printf("  ATE %.4f m with loop closing (%zu loops), %.4f m without\n", ateWith, with.loops.size(), ateWithout);
+  EXPECT_TRUE(without.loops.empty());
+  ASSERT_FALSE(with.loops.empty()) << "no loop closed";
+  const double turn = gt.back().timestamp / 2;  // the second turn begins half way
+  for (const LoopRecord& loop : with.loops) {
+    EXPECT_GT(loop.timestamp - loop.loopTimestamp, 0.5 * turn) << "a loop between keyframes at " << loop.timestamp
+                                                                << " s and " << loop.loopTimestamp << " s";
+    EXPECT_LT(loop.correctionDeg, 10.0);
+  }
+  EXPECT_GE(with.globalBundleAdjustments, 1u);
+  EXPECT_LT(ateWith, 0.5 * ateWithout) << "ATE with loop closing " << ateWith << " m, without " << ateWithout << " m";
+}
+
 TEST(SlamE2E, RevisitingARoomLapAfterLapKeepsTheMapBounded) {
   // Five laps of the robot's path (pioneer) at 320x240, RGB-D, with the shipped vocabulary: the
   // second lap closes a loop with the first, after which tracking follows the existing map and

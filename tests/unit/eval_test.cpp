@@ -15,6 +15,7 @@
 #include "eval/association.hpp"
 #include "eval/ate.hpp"
 #include "eval/kitti_metric.hpp"
+#include "eval/place_recognition.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe.hpp"
 #include "eval/scale_drift.hpp"
@@ -829,4 +830,82 @@ TEST(Report, ScaleDriftInTableJsonAndSvg) {
   auto j1 = nlohmann::json::parse(ateSummaryJson(rep.ate, rep.scaleDrift));
   EXPECT_TRUE(j1["scale_drift"]["drift"].is_null());
   EXPECT_EQ(svgPlot(gt, rep.ate, "", rep.scaleDrift).find("nan"), std::string::npos);
+}
+
+namespace {
+
+// A camera on a circle of radius 2 m looking outwards, at k x 10 degrees; the words it sees are
+// those of the wall it faces: 8 words of its 10-degree sector and 4 of the next one.
+PlaceSample placeAt(double t, int k) {
+  PlaceSample s;
+  s.timestamp = t;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(-k * std::numbers::pi / 18, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  s.T_wc = SE3(R, R.col(2) * 2.0);
+  const int sector = ((k % 36) + 36) % 36;
+  for (int w = 0; w < 8; ++w) s.bow[static_cast<WordId>(sector * 8 + w)] += 1.0 / 12;
+  for (int w = 0; w < 4; ++w) s.bow[static_cast<WordId>(((sector + 1) % 36) * 8 + w)] += 1.0 / 12;
+  return s;
+}
+
+}  // namespace
+
+TEST(PlaceRecognition, ASecondLapFindsTheFirstLapsPlaces) {
+  // two laps of 36 s at 10 degrees per second: every query of the second lap revisits, and the
+  // database's best image is the same wall
+  std::vector<PlaceSample> samples;
+  for (int i = 0; i < 72; ++i) samples.push_back(placeAt(i, i));
+  const PlaceRecognitionResult r = evaluatePlaceRecognition(samples);
+  // queries from t = 4 s on (the images of the last 3 s are left out); the second lap's 36 revisit
+  // (their first-lap twins are 36 s back), and so does t = 35 s (10 degrees short of the start, 0.35 m)
+  ASSERT_EQ(r.queries.size(), 68u);
+  EXPECT_EQ(r.revisits, 37u);
+  EXPECT_EQ(r.correct, 37u);
+  EXPECT_DOUBLE_EQ(r.recallAtOne, 1.0);
+  EXPECT_DOUBLE_EQ(r.recallAtFullPrecision, 1.0);
+  EXPECT_DOUBLE_EQ(r.precisionAtOne, 1.0);  // the first lap's other queries share no word with the database
+  // t = 35 s is the lowest-scoring right place: 4 of its 12 words shared, 1 - 0.5 * 16/12
+  EXPECT_NEAR(r.fullPrecisionThreshold, 1.0 / 3.0, 1e-9);
+}
+
+TEST(PlaceRecognition, AWrongPlaceThatScoresBestCapsTheRecallAtFullPrecision) {
+  // a lap, then half a lap again whose images lost a word (still the best match, scoring below 1),
+  // then the other half's walls seen from the circle's centre the other way round (a repeated
+  // texture in another place)
+  auto run = [](bool wrongScoresBest) {
+    std::vector<PlaceSample> samples;
+    for (int i = 0; i < 36; ++i) samples.push_back(placeAt(i, i));
+    for (int i = 0; i < 18; ++i) {
+      PlaceSample s = placeAt(36 + i, i);
+      if (wrongScoresBest) s.bow.erase(s.bow.begin());
+      samples.push_back(s);
+    }
+    for (int i = 18; i < 36; ++i) {
+      PlaceSample s = placeAt(36 + i, i);
+      s.T_wc = SE3(s.T_wc.R * Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                   Eigen::Vector3d::Zero());
+      if (!wrongScoresBest) s.bow.erase(s.bow.begin());
+      samples.push_back(s);
+    }
+    return evaluatePlaceRecognition(samples);
+  };
+  for (bool wrongScoresBest : {true, false}) {
+    SCOPED_TRACE(wrongScoresBest ? "the wrong places score best" : "the right places score best");
+    const PlaceRecognitionResult r = run(wrongScoresBest);
+    EXPECT_EQ(r.revisits, 19u);  // the 18 true revisits and t = 35 s
+    EXPECT_EQ(r.correct, 19u);
+    EXPECT_DOUBLE_EQ(r.recallAtOne, 1.0);
+    EXPECT_NEAR(r.precisionAtOne, 19.0 / 37.0, 1e-12);
+    if (wrongScoresBest) EXPECT_DOUBLE_EQ(r.recallAtFullPrecision, 0.0);
+    // t = 35 s scores 1/3, below the wrong places' (11/12): only the exact revisits are accepted
+    else EXPECT_NEAR(r.recallAtFullPrecision, 18.0 / 19.0, 1e-12);
+  }
+  // unsorted samples and bad options are errors
+  std::vector<PlaceSample> samples{placeAt(1, 0), placeAt(0, 0)};
+  EXPECT_THROW(evaluatePlaceRecognition(samples), Error);
+  PlaceRecognitionOptions o;
+  o.maxAngleDeg = 0;
+  EXPECT_THROW(o.validate(), Error);
+  o = {};
+  o.excludeSeconds = -1;
+  EXPECT_THROW(evaluatePlaceRecognition({}, o), Error);
 }

@@ -662,6 +662,96 @@ TEST(SynthEffects, JpegLeavesBlockArtefactsAndKeepsDepth) {
   EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
 }
 
+TEST(SynthEffects, DepthNoiseGrowsWithTheSquareOfTheDepthAndLeavesTheImage) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  const Scenario& exact = cached(ScenarioKind::Pioneer, 160, 120);  // floor near, walls far
+  o.depthNoise = 0.0014;
+  Scenario noisy(ScenarioKind::Pioneer, o);
+  const int frame = 20;
+  RenderedImage e = exact.renderFrame(frame), n = noisy.renderFrame(frame);
+  EXPECT_EQ(maxAbsDiff(e.colour, n.colour), 0.0);  // the image is untouched
+  // the error over the exact depth, normalised by depthNoise * z^2, is a unit Gaussian wherever
+  // there is depth; where there is none there is still none
+  double sum = 0, sumSq = 0;
+  std::vector<std::pair<float, float>> zErr;  // (z, |error|)
+  for (int y = 0; y < e.depth.rows; ++y)
+    for (int x = 0; x < e.depth.cols; ++x) {
+      const float z = e.depth.at<float>(y, x), zn = n.depth.at<float>(y, x);
+      if (!(z > 0)) {
+        EXPECT_EQ(zn, 0.0f);
+        continue;
+      }
+      const double r = (zn - z) / (o.depthNoise * z * z);
+      sum += r;
+      sumSq += r * r;
+      zErr.emplace_back(z, std::abs(zn - z));
+    }
+  const double count = static_cast<double>(zErr.size());
+  ASSERT_GT(count, 10000);
+  EXPECT_NEAR(sum / count, 0.0, 0.05);
+  EXPECT_NEAR(std::sqrt(sumSq / count), 1.0, 0.05);
+  // the nearest and the farthest quarter of the pixels: the mean error grows as the mean z^2
+  // (by z alone: a wall facing the camera has thousands of pixels at one z, and ties sorted by error
+  // would bias the quarters)
+  std::stable_sort(zErr.begin(), zErr.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto quarter = [&](std::size_t from) {
+    double z2 = 0, err = 0;
+    const std::size_t q = zErr.size() / 4;
+    for (std::size_t i = from; i < from + q; ++i) z2 += double(zErr[i].first) * zErr[i].first, err += zErr[i].second;
+    return std::pair<double, double>(z2 / q, err / q);
+  };
+  const auto nearQ = quarter(0), farQ = quarter(zErr.size() - zErr.size() / 4);
+  ASSERT_GT(farQ.first, 1.5 * nearQ.first) << "too little depth range in the frame to test";
+  EXPECT_NEAR(farQ.second / nearQ.second, farQ.first / nearQ.first, 0.15 * farQ.first / nearQ.first);
+  EXPECT_EQ(maxAbsDiff(noisy.renderFrame(frame).depth, n.depth), 0.0);  // deterministic
+  EXPECT_GT(maxAbsDiff(noisy.renderFrame(frame + 1).depth - exact.renderFrame(frame + 1).depth,
+                       n.depth - e.depth),
+            0.0);  // a new draw every frame
+  o.depthNoise = -0.001;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+  o.depthNoise = 0.2;
+  EXPECT_THROW(Scenario(ScenarioKind::Spin, o), Error);
+}
+
+TEST(SynthEffects, DepthDistortionIsOneSmoothPatternInEveryFrame) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  const Scenario& exact = cached(ScenarioKind::Pioneer, 160, 120);
+  o.depthDistortion = 0.004;
+  Scenario bent(ScenarioKind::Pioneer, o);
+  const cv::Mat pattern = depthDistortionPattern(160, 120, o.seed);
+  double lo, hi;
+  cv::minMaxLoc(pattern, &lo, &hi);
+  EXPECT_GE(lo, -1.0);
+  EXPECT_LE(hi, 1.0);
+  EXPECT_GT(hi - lo, 0.8);  // it bends the depth, not just offsets it
+  // smooth: neighbouring pixels differ by far less than the range
+  cv::Mat dx;
+  cv::absdiff(pattern.colRange(1, 160), pattern.colRange(0, 159), dx);
+  cv::minMaxLoc(dx, nullptr, &hi);
+  EXPECT_LT(hi, 0.05);
+  // every frame: depth error / z^2 is the same pattern times the amount
+  for (int frame : {0, 200}) {
+    RenderedImage e = exact.renderFrame(frame), b = bent.renderFrame(frame);
+    EXPECT_EQ(maxAbsDiff(e.colour, b.colour), 0.0);
+    int checked = 0;
+    for (int y = 0; y < 120; y += 7)
+      for (int x = 0; x < 160; x += 7) {
+        const float z = e.depth.at<float>(y, x);
+        if (!(z > 0)) continue;
+        EXPECT_NEAR((b.depth.at<float>(y, x) - z) / (z * z), 0.004 * pattern.at<float>(y, x), 1e-5) << x << "," << y;
+        ++checked;
+      }
+    EXPECT_GT(checked, 300);
+  }
+  EXPECT_GT(cv::norm(pattern, depthDistortionPattern(160, 120, o.seed + 1), cv::NORM_INF), 0.1);  // per seed
+  o.depthDistortion = 0.2;
+  EXPECT_THROW(Scenario(ScenarioKind::Pioneer, o), Error);
+}
+
 TEST(SynthScenario, OptionsAreValidated) {
   ScenarioOptions o;
   o.frames = 1;
@@ -804,6 +894,8 @@ TEST(SynthCli, BadValuesAreOneLineErrors) {
                         Case{"synth spin --out " + out + " --burst-frames 40 --burst-ramp -2", "--burst-ramp"},
                         Case{"synth spin --out " + out + " --texture wood", "--texture"},
                         Case{"synth spin --out " + out + " --room-scale 9", "--room-scale"},
+                        Case{"synth spin --out " + out + " --depth-noise -0.001", "--depth-noise"},
+                        Case{"synth spin --out " + out + " --depth-distortion 0.5", "--depth-distortion"},
                         Case{"synth street-turns --out " + out + " --room-scale 2", "--room-scale"},
                         Case{"synth street-turns --out " + out + " --texture plain", "--texture"}}) {
     auto r = test::runCli(c.args);
