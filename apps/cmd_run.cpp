@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.hpp"
 #include "run/sequence_runner.hpp"
@@ -13,7 +14,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   auto maxFrames = std::make_shared<long>(-1);
   app->add_option("--dataset", o->dataset, "Dataset folder in its native layout")->required();
   app->add_option("--format", *format, "tum|kitti|euroc|folder (default: detected from the files)");
-  app->add_option("--settings", o->settings, "ORB-SLAM2 settings YAML")->required();
+  app->add_option("--settings", o->settings,
+                  "ORB-SLAM2 settings YAML (default: the dataset folder's settings.yaml, as synth and the shared "
+                  "sequences have)");
   app->add_option("--mode", o->mode, "mono|rgbd (default: rgbd when the dataset has depth)");
   app->add_flag("--sequential", o->sequential, "Run local mapping inline: bit-for-bit repeatable runs");
   app->add_option("--seed", o->seed, "Seed for RANSAC (default 0)");
@@ -57,6 +60,15 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, app] {
+                    if (o->settings.empty()) {
+                      const std::filesystem::path own = o->dataset / "settings.yaml";
+                      std::error_code ec;
+                      if (!std::filesystem::is_directory(o->dataset, ec))
+                        throw Error(o->dataset.string() + ": dataset folder not found");
+                      if (!std::filesystem::is_regular_file(own, ec))
+                        throw Error("--settings is required: " + o->dataset.string() + " has no settings.yaml");
+                      o->settings = own;
+                    }
                     if (!policy->empty()) o->policy = *policy;
                     if (!interp->empty()) o->interpolator = *interp;
                     // given or not by count(), not by a sentinel value (--beta -1 must be refused)

@@ -394,8 +394,9 @@ TEST_F(RunCli, RealtimeFeedsFramesAtTheirTimestamps) {
 
 TEST_F(RunCli, StrideUsesEveryNthFrame) {
   TempDir out;
-  auto r = runCli("run --dataset '" + seq().string() + "' --settings '" + (seq() / "settings.yaml").string() +
-                  "' --out '" + out.path().string() + "' --sequential --quiet --stride 3");
+  // (no --settings: the dataset folder's settings.yaml)
+  auto r = runCli("run --dataset '" + seq().string() + "' --out '" + out.path().string() +
+                  "' --sequential --quiet --stride 3");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   Trajectory t = readTumTrajectory(out / "trajectory.txt");
   Trajectory gt = readTumTrajectory(seq() / "groundtruth.txt");
@@ -434,6 +435,7 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --bogus" + o, "bogus"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "'", "--out"},
       {"run --settings '" + settings + "'" + o, "--dataset"},
+      {"run --dataset '" + t.path().string() + "'" + o, "has no settings.yaml"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 0" + o, "--stride"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride 40" + o, "--stride"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --stride x" + o, "--stride"},

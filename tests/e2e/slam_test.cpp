@@ -617,13 +617,15 @@ TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
 }
 
 TEST(SlamE2E, AnRgbdRoomLoopWithKinectLikeDepthClosesAndHalvesTheError) {
-  // Two turns of the handheld spin (600 frames, 320x240, sequential) with a Kinect v1's depth
-  // errors (`synth --depth-noise 0.0014 --depth-distortion 0.004`): the distortion's fixed pattern
-  // bends the map as the camera turns, so without loop closing the second turn ends far from the
-  // first; with it the return closes a loop with the first turn's keyframes and the global bundle
-  // adjustment pulls the whole trajectory back. Measured 2026-12-18 through `run` at 320x240, seeds
-  // 1-4: 0.0104 / 0.0098 / 0.0068 / 0.0086 m with, 0.0247 / 0.0365 / 0.0233 / 0.0420 m without (at
-  // 640x480 see docs/measurements.md "Loop closing").
+  // The handheld spin for 600 frames (320x240, sequential): the camera turns round the room almost
+  // three times (1000 degrees in 20 s, the first full turn 4.5 s in), with a Kinect v1's depth errors
+  // (`synth --depth-noise 0.0014 --depth-distortion 0.004`). The distortion's fixed pattern bends the
+  // map as the camera turns, so without loop closing each return to a wall maps it again a little
+  // off; with it the first return closes a loop with the first keyframes, the global bundle
+  // adjustment straightens the map, and the later turns track that map. Measured 2026-12-18 through
+  // `run` at 320x240, seeds 1-4: 0.0104 / 0.0098 / 0.0068 / 0.0086 m with, 0.0247 / 0.0365 / 0.0233 /
+  // 0.0420 m without (at 640x480 see docs/measurements.md "Loop closing"); this test, in memory
+  // (no PNG rounding of the depth), seed 2: 0.0130 m with, 0.0532 m without.
   auto vocabulary = shippedVocabulary();
   ASSERT_TRUE(vocabulary) << "models/" << kShippedVocabulary << " not found";
   ScenarioOptions so;
@@ -638,6 +640,7 @@ TEST(SlamE2E, AnRgbdRoomLoopWithKinectLikeDepthClosesAndHalvesTheError) {
   const Trajectory gt = sc.groundTruth();
   auto runWith = [&](bool loopClosing, LoopClosingStats* stats) {
     SystemOptions o;
+    o.sequential = true;
     o.vocabulary = vocabulary;
     o.loop.enabled = loopClosing;
     System system(settingsFor(sc), o);
@@ -652,10 +655,10 @@ TEST(SlamE2E, AnRgbdRoomLoopWithKinectLikeDepthClosesAndHalvesTheError) {
   std::printf("  ATE %.4f m with loop closing (%zu loops), %.4f m without\n", ateWith, with.loops.size(), ateWithout);
   EXPECT_TRUE(without.loops.empty());
   ASSERT_FALSE(with.loops.empty()) << "no loop closed";
-  const double turn = gt.back().timestamp / 2;  // the second turn begins half way
   for (const LoopRecord& loop : with.loops) {
-    EXPECT_GT(loop.timestamp - loop.loopTimestamp, 0.5 * turn) << "a loop between keyframes at " << loop.timestamp
-                                                                << " s and " << loop.loopTimestamp << " s";
+    // a whole turn (4.5 s at the least) lies between the two keyframes of a true loop
+    EXPECT_GT(loop.timestamp - loop.loopTimestamp, 3.0) << "a loop between keyframes at " << loop.timestamp
+                                                         << " s and " << loop.loopTimestamp << " s";
     EXPECT_LT(loop.correctionDeg, 10.0);
   }
   EXPECT_GE(with.globalBundleAdjustments, 1u);
