@@ -80,15 +80,13 @@ struct ScenarioOptions {
   // RGB-D depth noise like a Kinect v1's (Khoshelham and Elberink 2012: axial sigma grows with the
   // square of the depth, 1.4 mm at 1 m, 13 mm at 3 m for `0.0014`): each valid depth pixel gets
   // zero-mean Gaussian noise of sigma depthNoise * z^2 metres (z in metres), deterministic per
-  // (seed, frame); 0: exact depth. Without it RGB-D tracking on a render barely drifts, so loop
-  // closing has nothing to correct.
+  // (seed, frame); 0: exact depth.
   double depthNoise = 0.0;
   // RGB-D depth distortion like an uncalibrated Kinect v1's (Smisek et al. 2011, Herrera et al. 2012:
   // a fixed, smooth pattern over the image whose error grows with z^2): every frame's depth z at
   // pixel (u, v) becomes z + depthDistortion * z^2 * p(u, v), with p in -1..1 the same in every frame
   // (a radial bowl plus two low-frequency waves whose phases come from the seed). The same point
-  // seen at another pixel has another error, so the map bends as the camera moves; this is what
-  // makes RGB-D tracking on a render drift. 0: none.
+  // seen at another pixel has another error, so the map bends as the camera moves. 0: none.
   double depthDistortion = 0.0;
   // street-turns only: the buildings along the first street whose middles lie within this many
   // metres of the start reappear, turned half way round, along the third street (a false-loop

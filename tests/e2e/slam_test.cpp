@@ -619,10 +619,10 @@ TEST(SlamE2E, ThreadedLoopClosingCorrectsAnRgbdRoomLap) {
 TEST(SlamE2E, AnRgbdRoomLoopWithKinectLikeDepthClosesAndHalvesTheError) {
   // The handheld spin for 600 frames (320x240, sequential): the camera turns round the room almost
   // three times (1000 degrees in 20 s, the first full turn 4.5 s in), with a Kinect v1's depth errors
-  // (`synth --depth-noise 0.0014 --depth-distortion 0.004`). The distortion's fixed pattern bends the
-  // map as the camera turns, so without loop closing each return to a wall maps it again a little
-  // off; with it the first return closes a loop with the first keyframes, the global bundle
-  // adjustment straightens the map, and the later turns track that map. Measured 2026-12-18 through
+  // (`synth --depth-noise 0.0014 --depth-distortion 0.004`, so the map is a sensor's, not exact).
+  // Without loop closing each return to a wall maps it again a little off (with exact depth too);
+  // with it the first return closes a loop with the first keyframes, the global bundle adjustment
+  // straightens the map, and the later turns track that map. Measured 2026-12-18 through
   // `run` at 320x240, seeds 1-4: 0.0104 / 0.0098 / 0.0068 / 0.0086 m with, 0.0247 / 0.0365 / 0.0233 /
   // 0.0420 m without (at 640x480 see docs/measurements.md "Loop closing"); this test, in memory
   // (no PNG rounding of the depth), seed 2: 0.0130 m with, 0.0532 m without.
