@@ -311,20 +311,18 @@ bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candid
   const PinholeCamera& cam = kf->rig->camera;
   BowMatchOptions bo;
   bo.nnRatio = options_.bowRatio;
-  std::vector<uint8_t> usable1(kf->size());
-  std::vector<float> angles1(kf->size());
-  for (int i = 0; i < kf->size(); ++i) {
-    usable1[i] = good(kf->points[i]);
-    angles1[i] = kf->keysUn[i].angle;
-  }
+  // which keypoints have a good point (only those are matched)
+  auto usable = [](const KeyFrame* k) {
+    std::vector<uint8_t> u(k->size());
+    for (int i = 0; i < k->size(); ++i) u[i] = good(k->points[i]);
+    return u;
+  };
+  const std::vector<uint8_t> usable1 = usable(kf);
+  const std::vector<float> angles1 = keypointAngles(kf->keysUn);
   for (KeyFrame* cand : candidates) {
     if (cand->bad) continue;
-    std::vector<uint8_t> usable2(cand->size());
-    std::vector<float> angles2(cand->size());
-    for (int i = 0; i < cand->size(); ++i) {
-      usable2[i] = good(cand->points[i]);
-      angles2[i] = cand->keysUn[i].angle;
-    }
+    const std::vector<uint8_t> usable2 = usable(cand);
+    const std::vector<float> angles2 = keypointAngles(cand->keysUn);
     std::vector<int> byWord;
     if (matchByWords(kf->bowFeatures, kf->descriptors, angles1, usable1, cand->bowFeatures, cand->descriptors,
                      angles2, bo, byWord, usable2) < options_.minBowMatches)

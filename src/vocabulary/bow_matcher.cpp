@@ -9,6 +9,12 @@
 
 namespace interpslam {
 
+std::vector<float> keypointAngles(const std::vector<cv::KeyPoint>& keys) {
+  std::vector<float> angles(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) angles[i] = keys[i].angle;
+  return angles;
+}
+
 namespace {
 
 void checkDescriptors(const cv::Mat& d, const char* what) {

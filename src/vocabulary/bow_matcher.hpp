@@ -26,6 +26,9 @@ struct BowMatchOptions {
 // closest); then the rotation check (RotationHistogram) on the keypoint angles (degrees). usableA:
 // one flag per feature of A (empty: all usable); usableB the same for B. Throws Error when a FeatureVector names a feature
 // outside its descriptor matrix or a descriptor matrix is not N x 32 CV_8U.
+// The keypoints' angles (degrees): the anglesA / anglesB of matchByWords for a frame or keyframe.
+std::vector<float> keypointAngles(const std::vector<cv::KeyPoint>& keys);
+
 int matchByWords(const FeatureVector& featuresA, const cv::Mat& descriptorsA, std::span<const float> anglesA,
                  std::span<const uint8_t> usableA, const FeatureVector& featuresB, const cv::Mat& descriptorsB,
                  std::span<const float> anglesB, const BowMatchOptions& options, std::vector<int>& matches,

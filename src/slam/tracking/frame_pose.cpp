@@ -55,12 +55,6 @@ std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& fra
   return OrbMatcher::matchBruteForce(kps, descs, frame.keysUn, frame.descriptors, bo);
 }
 
-std::vector<float> keypointAngles(const std::vector<cv::KeyPoint>& keys) {
-  std::vector<float> angles(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) angles[i] = keys[i].angle;
-  return angles;
-}
-
 std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Frame& frame,
                                                    const FeatureVector& frameFeatures,
                                                    const std::vector<float>& frameAngles, float nnRatio,

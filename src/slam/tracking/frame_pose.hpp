@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "map/map.hpp"
+#include "vocabulary/bow_matcher.hpp"
 
 namespace interpslam {
 
@@ -40,13 +41,11 @@ std::vector<cv::DMatch> matchKeyFramePoints(const KeyFrame& kf, const Frame& fra
 // The same through the vocabulary's direct index (ORB-SLAM2's SearchByBoW): only features under
 // one node (kf.bowFeatures against frameFeatures, Vocabulary::transform with KeyFrame::kBowLevelsUp)
 // are compared, with the ratio nnRatio, TH_LOW and the orientation check. Every good point of the
-// keyframe may match (no minimum). frameAngles: keypointAngles(frame.keysUn), made once per frame.
+// keyframe may match (no minimum). frameAngles: keypointAngles(frame.keysUn) (vocabulary/bow_matcher.hpp), made once per frame.
 std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Frame& frame,
                                                    const FeatureVector& frameFeatures,
                                                    const std::vector<float>& frameAngles, float nnRatio,
                                                    std::vector<MapPoint*>& points, const MapReadLock& lock);
-// The keypoints' angles (degrees), for the orientation check of matchKeyFramePointsByWords.
-std::vector<float> keypointAngles(const std::vector<cv::KeyPoint>& keys);
 
 // PnP RANSAC on descriptor matches (keyframe point -> frame keypoint), then optimizeFramePose; the
 // frame keeps the PnP inliers as its associations. Returns the inliers (0: no pose).
