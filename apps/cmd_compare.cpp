@@ -10,6 +10,7 @@
 #include "run/compare.hpp"
 #include "util/atomic_file.hpp"
 #include "util/interrupt.hpp"
+#include "util/shipped_file.hpp"
 
 namespace interpslam::cli {
 
@@ -62,13 +63,6 @@ void checkRunArgs(const std::vector<std::string>& args) {
   } catch (const CLI::ParseError& e) {
     throw Error(std::string("arguments for run after --: ") + e.what());
   }
-}
-
-std::filesystem::path selfExecutable() {
-  std::error_code ec;
-  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error("compare: cannot find its own executable (/proc/self/exe): " + ec.message());
-  return p;
 }
 
 int printCollected(const ComparePlan& plan) {
@@ -133,7 +127,7 @@ int runCompare(const CompareArgs& a, const CLI::App& app) {
     if (!std::filesystem::is_directory(folder))
       throw Error(std::string(option) + ": " + file + ": folder " + folder.string() + " not found");
   }
-  o.executable = selfExecutable();
+  o.executable = currentExecutable("compare");
   const ComparePlan plan = planComparison(o);  // every check; nothing written before
 
   writePlan(plan);

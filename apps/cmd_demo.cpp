@@ -25,6 +25,7 @@
 #include "run/sequence_runner.hpp"
 #include "synth/sequence_writer.hpp"
 #include "util/progress.hpp"
+#include "util/shipped_file.hpp"
 
 namespace interpslam::cli {
 
@@ -136,8 +137,7 @@ int runDemo(const DemoOptions& o) {
   ComparePlan plan;
   plan.out = fs::absolute(o.out);
   plan.configs = o.policies;
-  std::error_code selfEc;
-  const fs::path self = fs::read_symlink("/proc/self/exe", selfEc);
+  const fs::path self = currentExecutable("demo");
   for (std::uint64_t seed : o.seeds) {
     const fs::path base = o.seeds.size() == 1 ? o.out : o.out / ("seed" + std::to_string(seed));
     const fs::path seq = base / o.scenario;

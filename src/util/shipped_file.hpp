@@ -4,6 +4,7 @@
 // three folders above it (build/, build/tests/ and build/bench/ of a checkout), then ./models and
 // ../models of the current directory. Under config/ (the paper's settings files and published
 // results) the same way, with $INTERPSLAM_CONFIG_DIR.
+#include <filesystem>
 #include <string>
 
 namespace interpslam {
@@ -12,5 +13,9 @@ namespace interpslam {
 std::string findShippedFile(const std::string& name);
 // The canonical path of config/<name>, or "".
 std::string findShippedConfig(const std::string& name);
+
+// The running executable's path (/proc/self/exe; what `compare` and `demo` start their runs with,
+// and where the search above begins). Throws Error naming `who` when it cannot be read.
+std::filesystem::path currentExecutable(const std::string& who);
 
 }  // namespace interpslam
