@@ -468,7 +468,7 @@ void addDepthNoise(cv::Mat& depth, double sigmaAt1m, std::uint64_t seed, int fra
     for (int x = 0; x < depth.cols; ++x) {
       if (!(d[x] > 0)) continue;
       const float z = d[x] + k * d[x] * d[x] * n[x];
-      d[x] = std::max(z, 0.5f * d[x]);  // a 1-in-10^k tail would turn negative at a huge sigma
+      d[x] = std::max(z, 0.5f * d[x]);  // so a far tail of the Gaussian never makes a depth negative
     }
   }
 }
