@@ -64,11 +64,14 @@ struct Files {
   }
 };
 
+// each size written on its first use only (a run of the 1M benchmarks alone writes no 100k files)
 const Files& files(int levels = 5) {
+  if (levels == 6) {
+    static Files l6(6);
+    return l6;
+  }
   static Files l5(5);
-  if (levels == 5) return l5;
-  static Files l6(6);
-  return l6;
+  return l5;
 }
 
 void BM_LoadText100k(benchmark::State& state) {

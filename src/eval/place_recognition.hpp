@@ -26,7 +26,8 @@ struct PlaceRecognitionOptions {
   double excludeSeconds = 3.0;  // database images this recent are not candidates
   double maxDistance = 0.5;     // metres between the camera centres of the same place
   double maxAngleDeg = 30.0;    // degrees between their optical axes
-  // Throws Error naming the field when a value is not positive and finite.
+  // Throws Error naming the field when excludeSeconds is negative or another value is not positive
+  // (or a value is not finite).
   void validate() const;
 };
 

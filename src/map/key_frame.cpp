@@ -43,6 +43,12 @@ std::vector<MapPoint*> KeyFrame::goodPoints() const {
   return out;
 }
 
+std::vector<uint8_t> KeyFrame::goodPointMask() const {
+  std::vector<uint8_t> mask(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) mask[i] = points[i] && !points[i]->bad;
+  return mask;
+}
+
 void KeyFrame::updateOrder() {
   std::vector<std::pair<int, KeyFrame*>> v;
   for (const auto& [kf, w] : connections) v.emplace_back(w, kf);

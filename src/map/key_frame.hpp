@@ -66,6 +66,8 @@ class KeyFrame {
   // Points with at least minObservations observations (RGB-D ones count twice, as ORB-SLAM2; 0: all).
   int trackedPoints(int minObservations) const;
   std::vector<MapPoint*> goodPoints() const;
+  // One flag per keypoint: 1 where it has a point that is not bad (the `usable` of bag-of-words matching).
+  std::vector<uint8_t> goodPointMask() const;
 
   // Recomputes covisibility from the map points and links this keyframe into its neighbours; on the
   // first call it also picks its spanning-tree parent (the strongest neighbour).

@@ -311,17 +311,11 @@ bool LoopClosing::computeSim3(KeyFrame* kf, const std::vector<KeyFrame*>& candid
   const PinholeCamera& cam = kf->rig->camera;
   BowMatchOptions bo;
   bo.nnRatio = options_.bowRatio;
-  // which keypoints have a good point (only those are matched)
-  auto usable = [](const KeyFrame* k) {
-    std::vector<uint8_t> u(k->size());
-    for (int i = 0; i < k->size(); ++i) u[i] = good(k->points[i]);
-    return u;
-  };
-  const std::vector<uint8_t> usable1 = usable(kf);
+  const std::vector<uint8_t> usable1 = kf->goodPointMask();
   const std::vector<float> angles1 = keypointAngles(kf->keysUn);
   for (KeyFrame* cand : candidates) {
     if (cand->bad) continue;
-    const std::vector<uint8_t> usable2 = usable(cand);
+    const std::vector<uint8_t> usable2 = cand->goodPointMask();
     const std::vector<float> angles2 = keypointAngles(cand->keysUn);
     std::vector<int> byWord;
     if (matchByWords(kf->bowFeatures, kf->descriptors, angles1, usable1, cand->bowFeatures, cand->descriptors,

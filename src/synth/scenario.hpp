@@ -120,8 +120,8 @@ class Scenario {
   SE3 poseAt(double s) const { return scriptPose(s + options_.start); }
   double timeAt(double s) const { return s / fps_; }
 
-  // Frame i with the configured blur and noise; depth is the exact depth at pose i, plus
-  // depthNoise's noise where it is set.
+  // Frame i with the configured blur and noise; depth is the exact depth at pose i, with
+  // depthNoise's noise and depthDistortion's pattern where they are set.
   RenderedImage renderFrame(int i) const;
   // A sharp, noise-free render at any pose on the path (e.g. the midpoint s = i + 0.5).
   RenderedImage renderAt(double s) const;

@@ -60,8 +60,7 @@ std::vector<cv::DMatch> matchKeyFramePointsByWords(const KeyFrame& kf, const Fra
                                                    const std::vector<float>& frameAngles, float nnRatio,
                                                    std::vector<MapPoint*>& points, const MapReadLock&) {
   points.clear();
-  std::vector<uint8_t> usable(kf.size(), 0);
-  for (int i = 0; i < kf.size(); ++i) usable[i] = kf.points[i] && !kf.points[i]->bad;
+  const std::vector<uint8_t> usable = kf.goodPointMask();
   const std::vector<float> kfAngles = keypointAngles(kf.keysUn);
   BowMatchOptions bo;
   bo.nnRatio = nnRatio;
