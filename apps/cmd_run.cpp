@@ -42,6 +42,10 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--model", o->modelPath, "sepconv ONNX model (default: the shipped one)");
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
+  auto fitInterval = std::make_shared<std::string>();
+  app->add_option("--fit-interval", *fitInterval,
+                  "yes|no: with --realtime, cut adaptive's planned synthesized frames to as many as fit in a frame "
+                  "interval at their measured cost (default no; retries are not cut)");
   app->add_option("--mono-guards", o->monoGuards,
                   "yes|no: monocular scale guards (rotation-dominant keyframe pairs, keyframe spacing while "
                   "rotating; default yes); no: ORB-SLAM2's rules exactly");
@@ -59,7 +63,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
-  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, app] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, fitInterval, app] {
                     if (o->settings.empty()) {
                       const std::filesystem::path own = o->dataset / "settings.yaml";
                       std::error_code ec;
@@ -79,6 +83,10 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (*allowKf == "yes") o->allowKeyframes = true;
                     else if (*allowKf == "no") o->allowKeyframes = false;
                     else if (!allowKf->empty()) throw Error("--allow-keyframes: expected yes or no");
+                    if (*fitInterval == "yes") o->fitInterval = true;
+                    else if (*fitInterval == "no") o->fitInterval = false;
+                    else if (!fitInterval->empty())
+                      throw Error("--fit-interval: expected yes or no, got '" + *fitInterval + "'");
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
                     if (app->count("--max-frames")) {
                       if (*maxFrames <= 0) throw Error("--max-frames: must be a positive number");

@@ -40,6 +40,14 @@ int InterpolationScheduler::planned(double thetaLast, double thetaPredicted, dou
   return 0;
 }
 
+int InterpolationScheduler::fitted(int plannedFrames, double intervalMs, double realMs, double synthesizedMs) const {
+  if (!options_.fitFrameInterval || plannedFrames <= 1) return plannedFrames;
+  if (!(synthesizedMs > 0)) return 1;  // one first, to measure what a synthesized frame costs
+  const double fit = std::floor((intervalMs - std::max(0.0, realMs)) / synthesizedMs);
+  if (!(fit < plannedFrames)) return plannedFrames;  // also NaN
+  return fit < 1 ? 1 : static_cast<int>(fit);
+}
+
 std::vector<int> InterpolationScheduler::retries(int plannedFrames) const {
   std::vector<int> out;
   if (options_.policy != InterpolationPolicy::Adaptive) return out;

@@ -36,6 +36,10 @@ struct SchedulerOptions {
   // within one frame interval is a wrong pose, not a camera): the attempt counts as failed, and
   // the frame is retried (adaptive) or tracked directly as without interpolation.
   double implausibleRotation = 0.5;
+  // A live camera (`run --realtime`): the planned synthesized frames are cut to as many as fit in
+  // the real frame interval beside the real frame's own tracking, at their measured cost (at least
+  // one is kept; retries are not cut). Off by default: the plan then depends on timing only here.
+  bool fitFrameInterval = false;
 };
 
 class InterpolationScheduler {
@@ -48,6 +52,11 @@ class InterpolationScheduler {
   // thetaPredicted: rotation the motion model predicts for the next interval (< 0 when unknown);
   // dt: the real frame interval in seconds.
   int planned(double thetaLast, double thetaPredicted, double dt) const;
+  // With fitFrameInterval, the planned count cut to what fits in intervalMs when tracking a real
+  // frame costs realMs and a synthesized one (interpolation and tracking) synthesizedMs: at most
+  // floor((intervalMs - realMs) / synthesizedMs), at least 1 (0 stays 0); 1 while synthesizedMs
+  // is unknown (<= 0), realMs 0 while it is. Unchanged without fitFrameInterval.
+  int fitted(int plannedFrames, double intervalMs, double realMs, double synthesizedMs) const;
   // Frame counts to retry with after the planned attempt failed (empty: no retry).
   std::vector<int> retries(int plannedFrames) const;
   // Whether a tracked real frame counts as failed: its inliers collapsed against the last one.

@@ -109,6 +109,9 @@ RunSummary runSequence(const RunOptions& o) {
   const bool allowKeyframes = o.allowKeyframes.value_or(settings.interpolation.allowKeyframes);
   if (o.realtime && o.sequential)
     throw Error("--realtime: needs local mapping on its own thread (not --sequential)");
+  if (o.fitInterval && !o.realtime)
+    throw Error("--fit-interval yes: needs --realtime (it fits the plan to a live camera's frame interval)");
+  ic.scheduler.fitFrameInterval = o.fitInterval;
   if (o.monoGuards != "yes" && o.monoGuards != "no")
     throw Error("--mono-guards: expected yes or no, got '" + o.monoGuards + "'");
   if (o.farPoints != "yes" && o.farPoints != "no")
@@ -159,6 +162,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.policy = toString(ic.scheduler.policy);
   s.interpolator = ic.interpolator;
   s.beta = ic.scheduler.threshold.beta;
+  s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);
   nlohmann::json perFrame = nlohmann::json::array();
@@ -188,6 +192,7 @@ RunSummary runSequence(const RunOptions& o) {
     s.framesInterpolated += rep.fired;
     s.retried += rep.retried;
     s.implausible += rep.implausible;
+    s.plansCut += rep.planCut;
     interpMs += rep.interpolationMs;
     ++s.frames;
     if (r.tracked) {
@@ -235,6 +240,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"attempts", rep.attempts},
                         {"retried", rep.retried},
                         {"implausible", rep.implausible},
+                        {"plan_cut", rep.planCut},
                         {"interp_ms", rep.interpolationMs},
                         {"track_ms", r.trackMs},
                         {"extract_ms", r.extractMs}});
@@ -349,6 +355,8 @@ RunSummary runSequence(const RunOptions& o) {
         {"synthesized_accepted", s.synthesizedAccepted},
         {"retried_frames", s.retried},
         {"implausible_attempts", s.implausible},
+        {"fit_interval", s.fitInterval},
+        {"plans_cut", s.plansCut},
         {"discarded_keyframes", s.discardedKeyFrames},
         {"ms_per_synthesized_frame", s.interpolationMsPerFrame},
         {"total_ms", interpMs}}},
@@ -403,6 +411,10 @@ std::string formatRunSummary(const RunSummary& s) {
                   s.policy.c_str(), s.interpolator.c_str(), s.beta, s.framesInterpolated, s.synthesizedFrames,
                   s.synthesizedAccepted, s.retried, s.implausible, s.discardedKeyFrames, s.interpolationMsPerFrame);
     os << buf;
+    if (s.fitInterval) {
+      std::snprintf(buf, sizeof buf, "  fitted to the frame interval (--fit-interval): %zu plans cut\n", s.plansCut);
+      os << buf;
+    }
   } else {
     os << "interpolation off\n";
   }

@@ -48,6 +48,9 @@ struct RunOptions {
   // ORB-SLAM2's examples do), so local mapping gets the time a live camera would give it. Without
   // it frames come as fast as tracking takes them and local mapping falls behind.
   bool realtime = false;
+  // With realtime: cut adaptive's planned synthesized frames to what fits in a frame interval
+  // (SchedulerOptions::fitFrameInterval); off by default; true without realtime is an error.
+  bool fitInterval = false;
   // Monocular runs on a dataset with depth images: check the map's scale against the measured
   // depth at every new keyframe (System::lastKeyFrameDepthScale). The depth is read for this only;
   // tracking never sees it.
@@ -95,6 +98,8 @@ struct RunSummary {
   double beta = 0;
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again
+  bool fitInterval = false;            // SchedulerOptions::fitFrameInterval was on
+  std::size_t plansCut = 0;            // real frames whose plan it cut
   double interpolationMsPerFrame = 0;
   // depthCheck: the keyframes' map-units-per-metre scale (median, smallest, largest of those with
   // enough measured depth, and how many)

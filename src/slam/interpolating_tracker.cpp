@@ -9,6 +9,9 @@ namespace {
 // The fraction s of a motion V (slerp of the rotation from identity, translation scaled).
 SE3 fractionOf(const SE3& V, double s) { return interpolate(SE3(), V, s); }
 
+// A running mean that starts at the first sample.
+void updateMean(double& mean, double sample) { mean = mean > 0 ? 0.8 * mean + 0.2 * sample : sample; }
+
 }  // namespace
 
 InterpolatingTracker::InterpolatingTracker(System& system, const InterpolationConfig& config,
@@ -53,13 +56,16 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
     in.pairKey = pairKey;
     auto t0 = std::chrono::steady_clock::now();
     InterpolationOutput out = interpolator_->interpolate(in);
-    report.interpolationMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double interpolationMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report.interpolationMs += interpolationMs;
     ++report.synthesizedTotal;
     FrameResult r = system_.track(out.image, out.depth, prevTime_ + t * (timestamp - prevTime_), /*synthetic=*/true);
+    updateMean(synthesizedMs_, interpolationMs + r.trackMs);
     a.synthetic.push_back(r);
     if (!r.tracked) return a;  // the run of synthesized frames broke: this attempt failed
   }
   a.real = system_.track(image, depth, timestamp, /*synthetic=*/false);
+  updateMean(realMs_, a.real.trackMs);
   a.ok = a.real.tracked;
   return a;
 }
@@ -96,7 +102,9 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
   // the paper's detection on the last two real frames; constant velocity predicts the same rotation
   const double thetaLast = prevPose_ && prevPrevPose_ ? relativeRotation(*prevPrevPose_, *prevPose_) : -1.0;
   report.thetaPredicted = realVelocity_ ? rotationAngle(realVelocity_->R) : -1.0;
-  const int planned = trackingOk && interpolator_ ? scheduler_.planned(thetaLast, report.thetaPredicted, dt) : 0;
+  const int wanted = trackingOk && interpolator_ ? scheduler_.planned(thetaLast, report.thetaPredicted, dt) : 0;
+  const int planned = scheduler_.fitted(wanted, 1000.0 * dt, realMs_, synthesizedMs_);
+  report.planCut = planned < wanted;
   const std::vector<int> retries = trackingOk && interpolator_ ? scheduler_.retries(planned) : std::vector<int>{};
 
   Attempt accepted;

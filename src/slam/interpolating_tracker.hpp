@@ -42,6 +42,7 @@ struct RealFrameReport {
   int attempts = 0;                // tracking attempts (1 without retries)
   bool retried = false;
   int implausible = 0;             // attempts thrown away for an implausible rotation
+  bool planCut = false;            // SchedulerOptions::fitFrameInterval cut the plan
   double interpolationMs = 0;      // time spent synthesizing (all attempts)
   std::vector<FrameResult> syntheticResults;  // accepted attempt
 };
@@ -88,6 +89,9 @@ class InterpolatingTracker {
   std::uint64_t pairKeys_ = 0;  // InterpolationInput::pairKey of the last attempt
   std::optional<Eigen::Matrix3d> imageRotation_;
   std::size_t mapCorrections_ = 0;
+  // running means (ms) of tracking a real frame and of making and tracking a synthesized one, for
+  // SchedulerOptions::fitFrameInterval (0 until measured)
+  double realMs_ = 0, synthesizedMs_ = 0;
 };
 
 }  // namespace interpslam

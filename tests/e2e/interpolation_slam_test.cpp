@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <thread>
+#include <chrono>
 
 #include <nlohmann/json.hpp>
 
@@ -400,6 +402,66 @@ TEST(InterpolationSlam, AFailedSynthesizedFrameFallsBackToTheRealFrame) {
     EXPECT_EQ(r.resets, 0u) << toString(p);
     EXPECT_GT(r.synthesized, 10u) << toString(p) << ": the policy must have tried the interpolator";
     EXPECT_EQ(r.estimate.size(), off.estimate.size()) << toString(p);
+  }
+}
+
+// A live camera (run --realtime): with SchedulerOptions::fitFrameInterval the plan is cut to the
+// synthesized frames that fit in a frame interval at their measured cost. Here each costs more than
+// the 30 Hz interval (the flow interpolator slowed by 40 ms), so where a burst plans 3 (0.10
+// rad/frame, beta 0.03) only 1 is made; without it the plan stands.
+TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
+  struct SlowInterpolator : Interpolator {
+    std::unique_ptr<Interpolator> inner = makeInterpolator("flow");
+    std::string name() const override { return "slow flow"; }
+    InterpolationOutput interpolate(const InterpolationInput& in) override {
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      return inner->interpolate(in);
+    }
+  };
+  ScenarioOptions o;
+  o.frames = 40;
+  o.start = 40;
+  o.width = 320;
+  o.height = 240;
+  o.rate = 0.10;
+  o.seed = 2;
+  Scenario sc(ScenarioKind::Spin, o);
+  Trajectory gt = sc.groundTruth();
+  ASSERT_NEAR(gt[1].timestamp - gt[0].timestamp, 1.0 / 30, 1e-6);
+  for (bool fit : {false, true}) {
+    Settings s = settingsFor(sc);
+    SystemOptions so;
+    so.rgbd = true;
+    so.sequential = true;
+    System sys(s, so);
+    InterpolationConfig ic;
+    ic.scheduler.policy = InterpolationPolicy::Adaptive;
+    ic.scheduler.maxFrames = 4;
+    ic.scheduler.fitFrameInterval = fit;
+    InterpolatingTracker tracker(sys, ic, s.camera);
+    tracker.setInterpolator(std::make_unique<SlowInterpolator>());
+    int cut = 0, planned3 = 0, tracked = 0, fastPlanned = 0;
+    for (int i = 0; i < sc.frames(); ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      RealFrameReport r = tracker.process(img.colour, img.depth, gt[i].timestamp);
+      tracked += r.result.tracked;
+      cut += r.planCut;
+      if (r.thetaPredicted > 0.09) ++fastPlanned;
+      if (r.attempts == 1 && r.synthesized == 3) ++planned3;
+      if (fit && r.attempts == 1) EXPECT_LE(r.synthesized, 1) << "frame " << i;
+    }
+    sys.finish();
+    std::printf("fit %d: %d tracked, %d frames predicted fast, %d plans cut, %d planned attempts of 3\n", fit, tracked,
+                fastPlanned, cut, planned3);
+    ASSERT_GE(fastPlanned, 10) << "the burst must be predicted fast";
+    EXPECT_EQ(tracked, sc.frames());
+    if (fit) {
+      EXPECT_GE(cut, fastPlanned - 2);
+      EXPECT_EQ(planned3, 0);
+    } else {
+      EXPECT_EQ(cut, 0);
+      EXPECT_GE(planned3, fastPlanned / 2);
+    }
   }
 }
 

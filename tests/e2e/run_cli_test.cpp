@@ -386,10 +386,28 @@ TEST_F(RunCli, RealtimeFeedsFramesAtTheirTimestamps) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   auto j = nlohmann::json::parse(readText(out / "stats.json"));
   EXPECT_EQ(j["realtime"], true);
+  EXPECT_EQ(j["interpolation"]["fit_interval"], false);  // opt-in
+  EXPECT_EQ(j["interpolation"]["plans_cut"], 0);
   EXPECT_EQ(j["tracked"], 40);
   Trajectory gt = readTumTrajectory(seq() / "groundtruth.txt");
   const double span = gt.back().timestamp - gt.front().timestamp;
   EXPECT_GE(j["wall_seconds"].get<double>(), 0.95 * span) << "span " << span << " s";
+}
+
+TEST_F(RunCli, FitIntervalIsRecordedAndSummarized) {
+  // --realtime --fit-interval yes: stats.json says so, with the plans it cut per frame and in all;
+  // the summary names it (what it cuts: InterpolationSlam.FittingTheFrameIntervalCutsThePlanOfASlowInterpolator)
+  TempDir out;
+  auto r = runCli("run --dataset '" + seq().string() + "' --out '" + out.path().string() +
+                  "' --realtime --fit-interval yes --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("fitted to the frame interval (--fit-interval):"), std::string::npos) << r.output;
+  auto j = nlohmann::json::parse(readText(out / "stats.json"));
+  EXPECT_EQ(j["interpolation"]["fit_interval"], true);
+  int cut = 0;
+  for (const auto& f : j["per_frame"]) cut += f["plan_cut"].get<bool>();
+  EXPECT_EQ(j["interpolation"]["plans_cut"], cut);
+  EXPECT_EQ(j["tracked"], 40);
 }
 
 TEST_F(RunCli, StrideUsesEveryNthFrame) {
@@ -442,6 +460,9 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --fallback bogus" + o, "--fallback"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "'" + o + " --fallback", "--fallback"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --realtime" + o, "--realtime"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --fit-interval yes" + o, "--fit-interval"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --realtime --fit-interval maybe" + o,
+       "--fit-interval"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --depth-check" + o,
        "--depth-check"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --sequential --mono-guards maybe" + o,

@@ -75,3 +75,19 @@ TEST(Scheduler, ImplausibleRotationAgainstThePrediction) {
   o.implausibleRotation = 1.0;
   EXPECT_FALSE(InterpolationScheduler(o).implausible(predicted, turned(0.9)));
 }
+
+TEST(Scheduler, FitFrameIntervalCutsThePlanToTheMeasuredCost) {
+  SchedulerOptions o;
+  InterpolationScheduler off(o);
+  EXPECT_EQ(off.fitted(3, 33.3, 10, 30), 3);  // not asked for: the plan stands
+  o.fitFrameInterval = true;
+  InterpolationScheduler fit(o);
+  EXPECT_EQ(fit.fitted(3, 33.3, 10, 30), 1);   // none fits beside the real frame: one is kept
+  EXPECT_EQ(fit.fitted(3, 100.0, 10, 30), 3);  // 10 Hz: three fit exactly
+  EXPECT_EQ(fit.fitted(4, 100.0, 10, 40), 2);
+  EXPECT_EQ(fit.fitted(2, 100.0, 10, 20), 2);  // more would fit: never raised
+  EXPECT_EQ(fit.fitted(0, 33.3, 10, 30), 0);   // nothing planned stays nothing
+  EXPECT_EQ(fit.fitted(3, 100.0, 0, 30), 3);   // real frame's cost not measured yet: 0
+  EXPECT_EQ(fit.fitted(3, 100.0, 10, 0), 1);   // a synthesized frame's not yet: one, to measure it
+  EXPECT_EQ(fit.fitted(3, 0.0, 10, 30), 1);    // no interval (first frame pair): one
+}
