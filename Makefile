@@ -86,15 +86,17 @@ build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 build-tsan: deps $(TSAN_BUILD)/CMakeCache.txt
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
 
-# Pinned to one CPU as test-tsan (TSAN_PIN, below): LeakSanitizer's own tracer (the thread that
-# stops the others to scan for leaks at exit) crashes now and then while oneTBB's worker threads
-# are alive ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error" after
+# Each test pinned to one CPU: LeakSanitizer's own tracer (the thread that stops the others to
+# scan for leaks at exit) crashes now and then while oneTBB's worker threads are alive ("Tracer
+# caught signal 11 ... LeakSanitizer has encountered a fatal error" after
 # SynthRender.TexturesAreRichForOrb had passed: 3 of 7 runs on a loaded machine unpinned, 0 of 5
-# pinned, where TBB starts no worker). And a second try per test (--repeat until-pass:2) in case
-# it still happens: a real ASan / UBSan / leak report is deterministic here and fails both tries.
+# pinned, where TBB starts no worker). scripts/ctest-shards.sh runs one shard of the tests per
+# CPU, each pinned to its CPU, so the CPUs are all used as with ctest -j. And a second try per
+# test (--repeat until-pass:2) in case it still happens: a real ASan / UBSan / leak report is
+# deterministic here and fails both tries.
 test-asan: build-asan
-	cd $(ASAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure --repeat until-pass:2 -j $(JOBS) -L '^(unit|sanitizer)$$'
-	$(if $(ASAN_E2E),cd $(ASAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure --repeat until-pass:2 -j $(JOBS) -L '^e2e$$' -R '$(ASAN_E2E)')
+	bash scripts/ctest-shards.sh $(ASAN_BUILD) --output-on-failure --repeat until-pass:2 -L '^(unit|sanitizer)$$'
+	$(if $(ASAN_E2E),bash scripts/ctest-shards.sh $(ASAN_BUILD) --output-on-failure --repeat until-pass:2 -L '^e2e$$' -R '$(ASAN_E2E)')
 
 test-tsan: build-tsan
 	cd $(TSAN_BUILD) && $(TSAN_PIN) ctest --output-on-failure -j $(JOBS) -L '^sanitizer$$'
