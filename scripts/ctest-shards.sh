@@ -2,8 +2,9 @@
 # Runs ctest in as many shards as this process may use CPUs, each shard pinned to its own CPU
 # (taskset) and running its tests one at a time: what `ctest -j` gives, for test runs that must be
 # pinned (make test-asan: LeakSanitizer's tracer and oneTBB's worker threads, see the Makefile).
-# Shard i of n takes every n-th test from the i-th (ctest -I i,,n); the outputs are printed shard
-# after shard, and the exit status is the first failing shard's (0 when all pass).
+# Shard i of n takes every n-th test from the i-th (ctest -I i,,n). The first shard's output is
+# shown as it runs, the others' after it; the exit status is the first failing shard's (0 when all
+# pass).
 #
 #   scripts/ctest-shards.sh BUILD_DIR [ctest arguments...]
 set -uo pipefail
@@ -29,12 +30,14 @@ fi
 n=${#cpus[@]}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
-for ((i = 0; i < n; i++)); do
+for ((i = 1; i < n; i++)); do
   (taskset -c "${cpus[i]}" ctest -I "$((i + 1)),,$n" "$@" >"$logs/$i.log" 2>&1; echo $? >"$logs/$i.rc") &
 done
+echo "--- shard 1 of $n (CPU ${cpus[0]}; the other shards' output follows it)"
+taskset -c "${cpus[0]}" ctest -I "1,,$n" "$@"
+status=$?
 wait
-status=0
-for ((i = 0; i < n; i++)); do
+for ((i = 1; i < n; i++)); do
   echo "--- shard $((i + 1)) of $n (CPU ${cpus[i]})"
   cat "$logs/$i.log"
   rc=$(cat "$logs/$i.rc" 2>/dev/null || echo 1)
