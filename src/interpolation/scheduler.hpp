@@ -38,7 +38,8 @@ struct SchedulerOptions {
   double implausibleRotation = 0.5;
   // A live camera (`run --realtime`): the planned synthesized frames are cut to as many as fit in
   // the real frame interval beside the real frame's own tracking, at their measured cost (at least
-  // one is kept; retries are not cut). Off by default: the plan then depends on timing only here.
+  // one is kept; retries are not cut). Off by default: with it the plan depends on timing, so
+  // runs are not repeatable.
   bool fitFrameInterval = false;
 };
 
