@@ -1,11 +1,25 @@
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "commands.hpp"
 #include "run/sequence_runner.hpp"
 #include "util/interrupt.hpp"
 
 namespace interpslam::cli {
+
+namespace {
+
+// A yes|no option's value: unset when not given (empty); an error line naming the option otherwise.
+std::optional<bool> yesNo(const std::string& option, const std::string& value) {
+  if (value.empty()) return std::nullopt;
+  if (value == "yes") return true;
+  if (value == "no") return false;
+  throw Error(option + ": expected yes or no, got '" + value + "'");
+}
+
+}  // namespace
 
 void addRunCommand(CLI::App& root, Commands& cmds) {
   auto* app = root.add_subcommand("run", "Run SLAM on a dataset (TUM, KITTI, EuRoC or a folder of images)");
@@ -80,13 +94,8 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (app->count("--beta-per-second")) o->betaPerSecond = *betaPs;
                     if (app->count("--max-interp")) o->maxInterpolated = *maxInterp;
                     if (app->count("--synthesized-weight")) o->synthesizedWeight = *synthWeight;
-                    if (*allowKf == "yes") o->allowKeyframes = true;
-                    else if (*allowKf == "no") o->allowKeyframes = false;
-                    else if (!allowKf->empty()) throw Error("--allow-keyframes: expected yes or no");
-                    if (*fitInterval == "yes") o->fitInterval = true;
-                    else if (*fitInterval == "no") o->fitInterval = false;
-                    else if (!fitInterval->empty())
-                      throw Error("--fit-interval: expected yes or no, got '" + *fitInterval + "'");
+                    o->allowKeyframes = yesNo("--allow-keyframes", *allowKf);
+                    o->fitInterval = yesNo("--fit-interval", *fitInterval).value_or(false);
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
                     if (app->count("--max-frames")) {
                       if (*maxFrames <= 0) throw Error("--max-frames: must be a positive number");

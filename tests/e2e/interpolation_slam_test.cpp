@@ -3,11 +3,11 @@
 // reach the trajectory.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <set>
 #include <thread>
-#include <chrono>
 
 #include <nlohmann/json.hpp>
 
@@ -448,7 +448,9 @@ TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
       cut += r.planCut;
       if (r.thetaPredicted > 0.09) ++fastPlanned;
       if (r.attempts == 1 && r.synthesized == 3) ++planned3;
-      if (fit && r.attempts == 1) EXPECT_LE(r.synthesized, 1) << "frame " << i;
+      if (fit && r.attempts == 1) {
+        EXPECT_LE(r.synthesized, 1) << "frame " << i;
+      }
     }
     sys.finish();
     std::printf("fit %d: %d tracked, %d frames predicted fast, %d plans cut, %d planned attempts of 3\n", fit, tracked,
