@@ -367,6 +367,7 @@ RunSummary runSequence(const RunOptions& o) {
         {"points_fused", ms.pointsFused},
         {"keyframes_culled", ms.keyFramesCulled},
         {"pairs_rejected", ms.pairsRejected},
+        {"points_rejected", ms.pointsRejected},
         {"bundle_adjustments", ms.bundleAdjustments},
         {"total_ms", ms.totalMs},
         {"bundle_ms", ms.bundleMs}}},

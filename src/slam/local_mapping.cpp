@@ -56,6 +56,8 @@ void LocalMappingOptions::validate() const {
         "mono.rotationPairMinParallaxDeg", "in [0, 90) degrees", mono.rotationPairMinParallaxDeg);
   check(mono.pairDepthConsistency == 0 || mono.pairDepthConsistency >= 1, "mono.pairDepthConsistency",
         "0 (no check) or at least 1", mono.pairDepthConsistency);
+  check(mono.pointDepthConsistency == 0 || mono.pointDepthConsistency >= 1, "mono.pointDepthConsistency",
+        "0 (no check) or at least 1", mono.pointDepthConsistency);
   check(recentPointMinFoundRatio >= 0 && recentPointMinFoundRatio <= 1, "recentPointMinFoundRatio",
         "in [0, 1]", recentPointMinFoundRatio);
   check(recentPointCheckAfter >= 0, "recentPointCheckAfter", "at least 0", recentPointCheckAfter);
@@ -302,6 +304,8 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
     double depth1;  // in kf
   };
   std::vector<Candidate> candidates;
+  const double pointDepthFactor = guarded ? options_.mono.pointDepthConsistency : 0.0;
+  std::uint64_t pointsRejected = 0;
   for (KeyFrame* kf2 : neighbours) {
     if (kf2->bad) continue;
     const Eigen::Vector3d Ow2 = kf2->cameraCenter();
@@ -395,12 +399,14 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       if (stereo2) cosStereo2 = std::cos(2.0 * std::atan2(mb / 2.0, kf2->depth[j]));
       const double cosStereo = std::min(cosStereo1, cosStereo2);
       Eigen::Vector3d X;
+      bool triangulated = false;
       if (rotationPair && options_.mono.depthPriorForLowParallax && cosRays >= cosMinParallax && cosRays > 0 &&
           medianDepth1 > 0) {
         X = T1.inverse() * (xn1 * medianDepth1);  // too little parallax for a depth: the keyframe's median
       } else if (cosRays < cosStereo && cosRays > 0 && (stereo1 || stereo2 || cosRays < cosMinParallax)) {
         X = triangulateLinear(P1, P2, {k1.pt.x, k1.pt.y}, {k2.pt.x, k2.pt.y});
         if (!X.allFinite()) continue;
+        triangulated = true;
       } else if (stereo1 && cosStereo1 < cosStereo2) {
         X = *kf->unproject(i);
       } else if (stereo2 && cosStereo2 < cosStereo1) {
@@ -424,6 +430,11 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       const float ratioDist = static_cast<float>(dist2 / dist1);
       const float ratioOctave = sc.scale[k1.octave] / sc.scale[k2.octave];
       if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
+      if (rotationPair && triangulated && pointDepthFactor > 0 && medianDepth1 > 0 &&
+          (X1.z() < medianDepth1 / pointDepthFactor || X1.z() > medianDepth1 * pointDepthFactor)) {
+        ++pointsRejected;  // a mismatch along the epipolar line, see pointDepthConsistency
+        continue;
+      }
       candidates.push_back({i, j, X, X1.z()});
     }
     if (rotationPair && options_.mono.pairDepthConsistency > 0 && medianDepth1 > 0 &&
@@ -452,6 +463,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
   }
   std::lock_guard lock(statsMutex_);
   stats_.pointsTriangulated += created;
+  stats_.pointsRejected += pointsRejected;
 }
 
 void LocalMapping::searchInNeighbors(KeyFrame* kf, const MapWriteLock& lock) {

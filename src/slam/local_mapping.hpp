@@ -27,6 +27,7 @@ struct LocalMappingStats {
   std::uint64_t pointsFused = 0;
   std::uint64_t keyFramesCulled = 0;
   std::uint64_t pairsRejected = 0;  // monocular pairs whose points disagreed with the keyframe's depth
+  std::uint64_t pointsRejected = 0;  // triangulations of rotation-dominant pairs far from that depth
   std::uint64_t bundleAdjustments = 0;
   double totalMs = 0.0, bundleMs = 0.0;
 };
@@ -55,6 +56,13 @@ struct MonocularTriangulationOptions {
   // The points a rotation-dominant pair makes are all dropped when their median depth in the
   // keyframe is more than this factor from the keyframe's median depth (0: no check).
   double pairDepthConsistency = 3.0;
+  // A match of such a pair that does pass the parallax test is dropped when its triangulated depth
+  // in the keyframe is more than this factor from the keyframe's median depth (0: no check). With a
+  // baseline below rotationPairRatio of the depth, 3 degrees of parallax put a true point nearer
+  // than 0.8 x the median, so what passes is mostly a mismatch along the epipolar line: checked
+  // against the depth images of tum-fr1-rpy-a, those points sat 7 to 250 times too near
+  // (docs/measurements.md, "Monocular scale").
+  double pointDepthConsistency = 3.0;
 };
 
 // The thresholds of local mapping, each named once; the defaults are ORB-SLAM2's (LocalMapping.cc)

@@ -199,3 +199,35 @@ TEST(RealDataSlam, TumRpyMonocularScaleGuardsStopTheCollapse) {
   EXPECT_LT(windows, 2.5);
   EXPECT_LT(j["rmse"].get<double>(), 0.042);  // without: 0.044 m
 }
+
+TEST(RealDataSlam, TumRpyMonocularRotationPairMismatchesDoNotCollapseTheMap) {
+  // a rotation-dominant keyframe pair's matches that pass the 3-degree parallax test are mostly
+  // mismatches along the epipolar line (against the depth images they sat 7-250 times too near);
+  // kept, they collapsed the map on RANSAC seed 3 (measured: keyframe depth scale 0.89 -> 0.006,
+  // ratio 155, 318/357 tracked, 4-s window drift 35); dropped (mono.pointDepthConsistency): ratio
+  // 5.0, 334 tracked, window drift 1.47, ATE 0.030 m
+  fs::path d = test::sharedDataDir() / "tum-fr1-rpy-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  test::TempDir dir;
+  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                        "' --out '" + dir.path().string() +
+                        "' --mode mono --interp off --sequential --quiet --depth-check --seed 3");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto stats = nlohmann::json::parse(test::readText(dir / "stats.json"));
+  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (dir / "trajectory.txt").string() +
+                        "' --align sim3 --scale-windows 4 --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  const auto j = nlohmann::json::parse(e.output);
+  const double ratio = stats["depth_check"]["drift"].get<double>();
+  const double windows = j["scale_drift"]["drift"].get<double>();
+  std::printf("tum-fr1-rpy-a mono seed 3: %d tracked, %d points rejected, keyframe scale ratio %.2f, window drift %.2f, "
+              "ATE %.4f\n",
+              stats["tracked"].get<int>(), stats["local_mapping"]["points_rejected"].get<int>(), ratio, windows,
+              j["rmse"].get<double>());
+  EXPECT_GT(stats["local_mapping"]["points_rejected"].get<int>(), 100);  // measured 1239
+  EXPECT_LT(ratio, 10.0);
+  EXPECT_GT(stats["depth_check"]["min_scale"].get<double>(), 0.1);  // measured 0.26 (0.006 when kept)
+  EXPECT_LT(windows, 2.5);
+  EXPECT_GE(stats["tracked"].get<int>(), 325);
+  EXPECT_LT(j["rmse"].get<double>(), 0.038);  // kept: 0.044 m
+}

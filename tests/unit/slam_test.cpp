@@ -75,6 +75,12 @@ TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
   }
   {
     SystemOptions o;
+    o.mapping.mono.pointDepthConsistency = 0.5;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMappingOptions::mono.pointDepthConsistency"),
+              std::string::npos);
+  }
+  {
+    SystemOptions o;
     o.tracking.frame.referenceRetryRatio = 1.5f;
     EXPECT_NE(errorOf([&] { o.validate(); }).find("FrameTrackerOptions::referenceRetryRatio"),
               std::string::npos);
