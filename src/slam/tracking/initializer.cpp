@@ -1,6 +1,4 @@
 #include "slam/tracking/initializer.hpp"
-#include <cstdio>
-#include <cstdlib>
 
 #include <mutex>
 #include <shared_mutex>
@@ -78,7 +76,6 @@ Initializer::Result Initializer::initializeMonocular(Frame& current, FrameResult
                                               options_.searchRatio, true);
   r.matches = n;
   if (n < options_.minMatches) {
-    if (std::getenv("IS_DBG_INIT")) std::fprintf(stderr, "INIT ref %d cur %d: only %d matches, reset\n", (int)initFrame_->id, (int)current.id, n);
     initFrame_.reset();
     return {};
   }
@@ -92,7 +89,6 @@ Initializer::Result Initializer::initializeMonocular(Frame& current, FrameResult
   TwoViewParams params;
   params.seed = seed_ + static_cast<std::uint64_t>(initAttempts_++);
   TwoViewResult tv = initializeTwoView(ref, cur, m, rig_.camera, params);
-  if (std::getenv("IS_DBG_INIT")) std::fprintf(stderr, "INIT ref %d cur %d: %d matches %s\n", (int)initFrame_->id, (int)current.id, n, tv.message.c_str());
   if (!tv.success) return {};
   return createInitialMonocularMap(current, tv.points, m, tv.triangulated, tv.T_cur_ref);
 }
