@@ -304,7 +304,12 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
     double depth1;  // in kf
   };
   std::vector<Candidate> candidates;
-  const double pointDepthFactor = guarded ? options_.mono.pointDepthConsistency : 0.0;
+  // Rotation-dominant pairs (guarded runs only): whether a depth in kf is more than `factor` from
+  // kf's median depth (mono.pairDepthConsistency for a pair's median, pointDepthConsistency for one
+  // point; 0: never).
+  auto offMedianDepth = [medianDepth1](double depth, double factor) {
+    return factor > 0 && medianDepth1 > 0 && (depth < medianDepth1 / factor || depth > medianDepth1 * factor);
+  };
   std::uint64_t pointsRejected = 0;
   for (KeyFrame* kf2 : neighbours) {
     if (kf2->bad) continue;
@@ -430,8 +435,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       const float ratioDist = static_cast<float>(dist2 / dist1);
       const float ratioOctave = sc.scale[k1.octave] / sc.scale[k2.octave];
       if (ratioDist * ratioFactor < ratioOctave || ratioDist > ratioOctave * ratioFactor) continue;
-      if (rotationPair && triangulated && pointDepthFactor > 0 && medianDepth1 > 0 &&
-          (X1.z() < medianDepth1 / pointDepthFactor || X1.z() > medianDepth1 * pointDepthFactor)) {
+      if (rotationPair && triangulated && offMedianDepth(X1.z(), options_.mono.pointDepthConsistency)) {
         ++pointsRejected;  // a mismatch along the epipolar line, see pointDepthConsistency
         continue;
       }
@@ -443,7 +447,7 @@ void LocalMapping::createNewMapPoints(KeyFrame* kf) {
       for (const Candidate& c : candidates) depths.push_back(c.depth1);
       std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
       const double m = depths[depths.size() / 2];
-      if (m < medianDepth1 / options_.mono.pairDepthConsistency || m > medianDepth1 * options_.mono.pairDepthConsistency) {
+      if (offMedianDepth(m, options_.mono.pairDepthConsistency)) {
         std::lock_guard lock(statsMutex_);
         stats_.pairsRejected++;
         continue;
