@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "eval/association.hpp"
@@ -55,6 +57,25 @@ Result runOn(const fs::path& dir, bool rgbd, bool sequential) {
   r.keyFrames = sys.keyFrameTrajectory();
   r.groundTruth = readDatasetGroundTruth(*d);
   return r;
+}
+
+// `interpslam run --mode mono --interp off --sequential --quiet --depth-check` on the sequence in d
+// (extra: more run options) into out; stats: its stats.json. A fatal failure when the run fails.
+void runMonocularDepthChecked(const fs::path& d, const fs::path& out, const std::string& extra, nlohmann::json& stats) {
+  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                        "' --out '" + out.string() + "' --mode mono --interp off --sequential --quiet --depth-check" +
+                        extra);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  stats = nlohmann::json::parse(test::readText(out / "stats.json"));
+}
+
+// `interpslam eval --align sim3 --scale-windows 4 --json` of out/trajectory.txt against d's
+// groundtruth.txt: the ATE and the 4-s window scale drift.
+void evaluateScaleWindows(const fs::path& d, const fs::path& out, nlohmann::json& result) {
+  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
+                        "' --align sim3 --scale-windows 4 --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  result = nlohmann::json::parse(e.output);
 }
 
 }  // namespace
@@ -143,17 +164,11 @@ TEST(RealDataSlam, SevenScenesMonocularAtStrideTwoKeepsItsScale) {
   fs::path d = test::sharedDataDir() / "7scenes-a";
   if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
   test::TempDir out;
-  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
-                        "' --out '" + out.path().string() +
-                        "' --mode mono --interp off --sequential --quiet --stride 2 --depth-check");
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out.path() / "trajectory.txt").string() +
-                        "' --align sim3 --scale-windows 4 --json");
-  ASSERT_EQ(e.exitCode, 0) << e.output;
-  auto j = nlohmann::json::parse(e.output);
-  ASSERT_TRUE(j["scale_drift"]["drift"].is_number()) << e.output;
+  nlohmann::json stats, j;
+  ASSERT_NO_FATAL_FAILURE(runMonocularDepthChecked(d, out.path(), " --stride 2", stats));
+  ASSERT_NO_FATAL_FAILURE(evaluateScaleWindows(d, out.path(), j));
+  ASSERT_TRUE(j["scale_drift"]["drift"].is_number()) << j.dump();
   const double windows = j["scale_drift"]["drift"].get<double>();
-  auto stats = nlohmann::json::parse(test::readText(out.path() / "stats.json"));
   const double depth = stats["depth_check"]["drift"].get<double>();
   std::printf("7scenes-a mono stride 2: window drift %.3f, keyframe depth drift %.3f, tracked %d\n", windows, depth,
               stats["tracked"].get<int>());
@@ -170,22 +185,13 @@ TEST(RealDataSlam, TumRpyMonocularScaleGuardsStopTheCollapse) {
   // (measured min 0.16, 310/357 tracked, ATE 0.031 m, window drift 1.53)
   fs::path d = test::sharedDataDir() / "tum-fr1-rpy-a";
   if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
-  auto runWith = [&](const std::string& guards, const fs::path& out) {
-    auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
-                          "' --out '" + out.string() + "' --mode mono --interp off --sequential --quiet --depth-check" +
-                          " --mono-guards " + guards);
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    return nlohmann::json::parse(test::readText(out / "stats.json"));
-  };
   test::TempDir dir;
-  auto with = runWith("yes", dir.path() / "yes");
-  auto without = runWith("no", dir.path() / "no");
+  nlohmann::json with, without, j;
+  ASSERT_NO_FATAL_FAILURE(runMonocularDepthChecked(d, dir.path() / "yes", " --mono-guards yes", with));
+  ASSERT_NO_FATAL_FAILURE(runMonocularDepthChecked(d, dir.path() / "no", " --mono-guards no", without));
   const double minWith = with["depth_check"]["min_scale"].get<double>();
   const double minWithout = without["depth_check"]["min_scale"].get<double>();
-  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (dir.path() / "yes" / "trajectory.txt").string() +
-                        "' --align sim3 --scale-windows 4 --json");
-  ASSERT_EQ(e.exitCode, 0) << e.output;
-  auto j = nlohmann::json::parse(e.output);
+  ASSERT_NO_FATAL_FAILURE(evaluateScaleWindows(d, dir.path() / "yes", j));
   const double windows = j["scale_drift"]["drift"].get<double>();
   std::printf("tum-fr1-rpy-a mono: guards %d tracked, depth scale min %.3f, window drift %.2f, ATE %.4f; "
               "without %d tracked, depth scale min %.4f\n",
@@ -209,15 +215,9 @@ TEST(RealDataSlam, TumRpyMonocularRotationPairMismatchesDoNotCollapseTheMap) {
   fs::path d = test::sharedDataDir() / "tum-fr1-rpy-a";
   if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
   test::TempDir dir;
-  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
-                        "' --out '" + dir.path().string() +
-                        "' --mode mono --interp off --sequential --quiet --depth-check --seed 3");
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const auto stats = nlohmann::json::parse(test::readText(dir / "stats.json"));
-  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (dir / "trajectory.txt").string() +
-                        "' --align sim3 --scale-windows 4 --json");
-  ASSERT_EQ(e.exitCode, 0) << e.output;
-  const auto j = nlohmann::json::parse(e.output);
+  nlohmann::json stats, j;
+  ASSERT_NO_FATAL_FAILURE(runMonocularDepthChecked(d, dir.path(), " --seed 3", stats));
+  ASSERT_NO_FATAL_FAILURE(evaluateScaleWindows(d, dir.path(), j));
   const double ratio = stats["depth_check"]["drift"].get<double>();
   const double windows = j["scale_drift"]["drift"].get<double>();
   std::printf("tum-fr1-rpy-a mono seed 3: %d tracked, %d points rejected, keyframe scale ratio %.2f, window drift %.2f, "
