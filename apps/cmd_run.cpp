@@ -42,6 +42,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   auto policy = std::make_shared<std::string>(), interp = std::make_shared<std::string>();
   auto beta = std::make_shared<double>(-1), betaPs = std::make_shared<double>(-1);
   auto maxInterp = std::make_shared<int>(-1);
+  auto interpScale = std::make_shared<int>(1);
   auto allowKf = std::make_shared<std::string>();
   auto synthWeight = std::make_shared<double>(-1);
   app->add_option("--interp", *policy, "Interpolation policy off|paper|always|adaptive (default: settings, else adaptive)");
@@ -49,6 +50,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--beta", *beta, "Rotation threshold, rad per frame (default: Interpolation.beta, 0.03)");
   app->add_option("--beta-per-second", *betaPs, "Rotation threshold in rad/s (replaces --beta)");
   app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
+  app->add_option("--interp-scale", *interpScale,
+                  "1|2: the flow interpolator's working resolution, 1 full size (default) or 2 half size (about "
+                  "twice as fast, a little less accurate: for a live camera with --realtime)");
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
   app->add_option("--synthesized-weight", *synthWeight,
                   "Local bundle adjustment: information of a synthesized keyframe's observations relative to a real "
@@ -77,7 +81,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
-  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, allowKf, synthWeight, fitInterval, app] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, interpScale, allowKf, synthWeight, fitInterval, app] {
                     if (o->settings.empty()) {
                       const std::filesystem::path own = o->dataset / "settings.yaml";
                       std::error_code ec;
@@ -93,6 +97,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (app->count("--beta")) o->beta = *beta;
                     if (app->count("--beta-per-second")) o->betaPerSecond = *betaPs;
                     if (app->count("--max-interp")) o->maxInterpolated = *maxInterp;
+                    if (app->count("--interp-scale")) o->interpolationScale = *interpScale;
                     if (app->count("--synthesized-weight")) o->synthesizedWeight = *synthWeight;
                     o->allowKeyframes = yesNo("--allow-keyframes", *allowKf);
                     o->fitInterval = yesNo("--fit-interval", *fitInterval).value_or(false);

@@ -5,6 +5,8 @@
 
 #include <memory>
 
+#include <opencv2/core.hpp>
+
 #include "interpolation/blend_interpolator.hpp"
 #include "interpolation/flow_interpolator.hpp"
 #include "synth/scenario.hpp"
@@ -14,7 +16,7 @@ using namespace interpslam;
 namespace {
 
 struct Pair {
-  RenderedImage a, b;
+  RenderedImage a, b, mid;  // mid: the true frame half way
   PinholeCamera camera;
   Eigen::Matrix3d R_10;
 };
@@ -31,13 +33,14 @@ const Pair& pair(int frame) {
   if (p.a.colour.empty()) {
     p.a = scenario->renderAt(frame);
     p.b = scenario->renderAt(frame + 1);
+    p.mid = scenario->renderAt(frame + 0.5);
     p.camera = scenario->camera();
     p.R_10 = scenario->poseAt(frame + 1).R.transpose() * scenario->poseAt(frame).R;
   }
   return p;
 }
 
-// args: frame (50 fast, 20 slow), depth (0/1), hint (0/1), DIS preset (flow only)
+// args: frame (50 fast, 20 slow), depth (0/1), hint (0/1), DIS preset (flow only), work scale (flow only)
 InterpolationInput inputFor(const benchmark::State& state) {
   const Pair& p = pair(static_cast<int>(state.range(0)));
   InterpolationInput in;
@@ -64,8 +67,11 @@ void BM_Flow(benchmark::State& state) {
   const InterpolationInput in = inputFor(state);
   FlowInterpolatorOptions o;
   o.disPreset = static_cast<int>(state.range(3));
+  o.workScale = static_cast<int>(state.range(4));
   FlowInterpolator flow(o);
-  flow.interpolate(in);  // warm-up: buffers
+  const cv::Mat first = flow.interpolate(in).image;  // also the warm-up: buffers
+  const cv::Rect inner(4, 4, first.cols - 8, first.rows - 8);
+  state.counters["psnr_db"] = cv::PSNR(first(inner), pair(static_cast<int>(state.range(0))).mid.colour(inner));
   FlowTimings sum;
   for (auto _ : state) {
     benchmark::DoNotOptimize(flow.interpolate(in));
@@ -88,7 +94,9 @@ void BM_Flow(benchmark::State& state) {
 // arg reuse 1 passes one pairKey, so the flows are estimated once and warped three times.
 void BM_FlowThreeBetweenOnePair(benchmark::State& state) {
   InterpolationInput in = inputFor(state);
-  FlowInterpolator flow;
+  FlowInterpolatorOptions o;
+  o.workScale = static_cast<int>(state.range(4));
+  FlowInterpolator flow(o);
   flow.interpolate(in);  // warm-up: buffers
   std::uint64_t key = 1;
   for (auto _ : state) {
@@ -105,20 +113,24 @@ void BM_FlowThreeBetweenOnePair(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_FlowThreeBetweenOnePair)
-    ->ArgNames({"frame", "depth", "hint", "reuse"})
-    ->Args({50, 1, 1, 0})
-    ->Args({50, 1, 1, 1})
+    ->ArgNames({"frame", "depth", "hint", "reuse", "scale"})
+    ->Args({50, 1, 1, 0, 1})
+    ->Args({50, 1, 1, 1, 1})
+    ->Args({50, 1, 1, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Blend)->ArgNames({"frame", "depth", "hint", "unused"})->Args({50, 0, 0, 0})->Args({50, 1, 0, 0})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Flow)
-    ->ArgNames({"frame", "depth", "hint", "preset"})
-    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_FAST})
-    ->Args({50, 1, 0, cv::DISOpticalFlow::PRESET_FAST})
-    ->Args({50, 0, 1, cv::DISOpticalFlow::PRESET_FAST})
-    ->Args({20, 0, 0, cv::DISOpticalFlow::PRESET_FAST})
-    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_ULTRAFAST})
-    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_MEDIUM})
+    ->ArgNames({"frame", "depth", "hint", "preset", "scale"})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_FAST, 1})
+    ->Args({50, 1, 0, cv::DISOpticalFlow::PRESET_FAST, 1})
+    ->Args({50, 0, 1, cv::DISOpticalFlow::PRESET_FAST, 1})
+    ->Args({20, 0, 0, cv::DISOpticalFlow::PRESET_FAST, 1})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_ULTRAFAST, 1})
+    ->Args({50, 0, 0, cv::DISOpticalFlow::PRESET_MEDIUM, 1})
+    ->Args({50, 0, 1, cv::DISOpticalFlow::PRESET_FAST, 2})
+    ->Args({50, 1, 1, cv::DISOpticalFlow::PRESET_FAST, 2})
+    ->Args({20, 0, 0, cv::DISOpticalFlow::PRESET_FAST, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -188,6 +188,8 @@ FlowInterpolator::FlowInterpolator(FlowInterpolatorOptions options) : options_(o
   if (p != cv::DISOpticalFlow::PRESET_ULTRAFAST && p != cv::DISOpticalFlow::PRESET_FAST &&
       p != cv::DISOpticalFlow::PRESET_MEDIUM)
     throw Error("flow interpolator: unknown DIS preset " + std::to_string(p));
+  if (options_.workScale != 1 && options_.workScale != 2)
+    throw Error("flow interpolator: workScale must be 1 or 2 (got " + std::to_string(options_.workScale) + ")");
   dis_ = cv::DISOpticalFlow::create(p);
 }
 
@@ -273,12 +275,72 @@ void FlowInterpolator::estimateFlows(const InterpolationInput& in, cv::Mat& f01,
 
 InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) {
   validateInterpolationInput(in);
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  const auto tStart = Clock::now();
+  const int W = in.image0.cols, H = in.image0.rows;
+  const int scale = options_.workScale;
+  const bool half = scale == 2 && W >= 64 && H >= 64;  // tiny images: at full size
+  if (!half) {
+    buildMaps(in);
+    const auto tCompose = Clock::now();
+    InterpolationOutput out = compose(in, map0_, map1_, weights_, holes_);
+    timings_.compose = ms(tCompose, Clock::now());
+    timings_.total = ms(tStart, Clock::now());
+    return out;
+  }
+  // Half size: the motion, visibility and sample positions at half the resolution, then the
+  // positions and weights upsampled (bilinear; a position x_h of the half image is 2 x_h + 0.5 at
+  // full size, OpenCV's pixel-centre convention) and both full-size images sampled through them.
+  const bool reuse = in.pairKey != 0 && in.pairKey == smallKey_ && small0c_.size() == cv::Size((W + 1) / 2, (H + 1) / 2);
+  InterpolationInput work = in;
+  if (!reuse) {
+    smallKey_ = 0;
+    const cv::Size size((W + 1) / 2, (H + 1) / 2);
+    cv::resize(in.image0, small0c_, size, 0, 0, cv::INTER_AREA);
+    cv::resize(in.image1, small1c_, size, 0, 0, cv::INTER_AREA);
+    if (!in.depth0.empty()) {
+      cv::resize(in.depth0, smallDepth0_, size, 0, 0, cv::INTER_NEAREST);
+      cv::resize(in.depth1, smallDepth1_, size, 0, 0, cv::INTER_NEAREST);
+    }
+    smallKey_ = in.pairKey;
+  }
+  work.image0 = small0c_;
+  work.image1 = small1c_;
+  if (!in.depth0.empty()) {
+    work.depth0 = smallDepth0_;
+    work.depth1 = smallDepth1_;
+  }
+  PinholeCamera sized;  // rotationHomography() scales K to the half size from the camera's size
+  if (in.camera && in.camera->width <= 0) {
+    sized = *in.camera;
+    sized.width = W;
+    sized.height = H;
+    work.camera = &sized;
+  }
+  buildMaps(work);
+  const auto tCompose = Clock::now();
+  const cv::Size full(W, H);
+  for (auto [from, to] : {std::pair{&map0_, &fullMap0_}, std::pair{&map1_, &fullMap1_}}) {
+    cv::resize(*from, *to, full, 0, 0, cv::INTER_LINEAR);
+    to->convertTo(*to, CV_32FC2, 2.0, 0.5);
+  }
+  cv::resize(weights_, fullWeights_, full, 0, 0, cv::INTER_LINEAR);
+  cv::resize(holes_, fullHoles_, full, 0, 0, cv::INTER_NEAREST);
+  InterpolationOutput out = compose(in, fullMap0_, fullMap1_, fullWeights_, fullHoles_);
+  timings_.compose = ms(tCompose, Clock::now());
+  timings_.total = ms(tStart, Clock::now());
+  return out;
+}
+
+void FlowInterpolator::buildMaps(const InterpolationInput& in) {
   const int W = in.image0.cols, H = in.image0.rows;
   const float t = static_cast<float>(in.t), s = 1.f - t;
   const bool withDepth = !in.depth0.empty();
   const float cPx = static_cast<float>(options_.consistencyPx), cRel = static_cast<float>(options_.consistencyRel);
   const float sameRel = static_cast<float>(options_.depthSameRel);
-  const float agreeRel = static_cast<float>(options_.depthAgreeRel);
   auto consistent = [&](float err, const cv::Vec2f& f) { return err <= cPx + cRel * norm2(f); };
   auto inside = [&](float x, float y) { return x >= -0.5f && y >= -0.5f && x <= W - 0.5f && y <= H - 0.5f; };
 
@@ -412,6 +474,16 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
   }
 
   const auto tFill = Clock::now();
+  timings_ = {reuse ? 0.0 : ms(tStart, tFlow), ms(tFlow, tSplat), ms(tSplat, tDecide), ms(tDecide, tFill), 0.0, 0.0, reuse};
+}
+
+InterpolationOutput FlowInterpolator::compose(const InterpolationInput& in, const cv::Mat& map0, const cv::Mat& map1,
+                                              const cv::Mat& weights, const cv::Mat& holes) {
+  const int W = in.image0.cols, H = in.image0.rows;
+  const float t = static_cast<float>(in.t), s = 1.f - t;
+  const bool withDepth = !in.depth0.empty();
+  const float sameRel = static_cast<float>(options_.depthSameRel);
+  const float agreeRel = static_cast<float>(options_.depthAgreeRel);
   cv::Mat &sample0 = sample0_, &sample1 = sample1_;
   cv::remap(in.image0, sample0, map0, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::remap(in.image1, sample1, map1, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
@@ -451,9 +523,6 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
         dOut[x] = std::max(d0, d1);
     }
   });
-  const auto tEnd = Clock::now();
-  timings_ = {reuse ? 0.0 : ms(tStart, tFlow), ms(tFlow, tSplat), ms(tSplat, tDecide), ms(tDecide, tFill), ms(tFill, tEnd),
-              ms(tStart, tEnd), reuse};
   return out;
 }
 

@@ -61,6 +61,11 @@ struct FlowInterpolatorOptions {
   // fractional rotation K exp(t log R) K^-1 plus t of its residual flow, instead of linearly along
   // the flow (the linear midpoint of a rotation is up to 6 px off at the image edge at 0.2 rad).
   bool rotationMidpoint = true;
+  // 1: every step at the images' size. 2: steps 1-4 (flow, occlusion, splatting, sample positions)
+  // at half the size (images averaged down, depths sampled), then the sample positions and weights
+  // upsampled and the full-size images (and depths) sampled through them (step 5): about a third of
+  // the cost, the texture of the output still at full size. Images under 64 px either way: 1.
+  int workScale = 1;
 };
 
 // The homography of a pure rotation x_1 = R_10 x_0: H = K R_10 K^-1 maps a pixel of view 0 to the
@@ -92,6 +97,12 @@ class FlowInterpolator : public Interpolator {
   const FlowTimings& lastTimings() const { return timings_; }
 
  private:
+  // Steps 1-4 at the input's size: map0_, map1_ (sample positions), weights_, holes_; the timings
+  // but compose and total.
+  void buildMaps(const InterpolationInput& in);
+  // Step 5: the images (and depths) of `in` sampled at map0/map1 (CV_32FC2, in's size), blended.
+  InterpolationOutput compose(const InterpolationInput& in, const cv::Mat& map0, const cv::Mat& map1,
+                              const cv::Mat& weights, const cv::Mat& holes);
   std::optional<Eigen::Matrix3d> priorHomography(const InterpolationInput& in);
   // The global shift between image0 (warped into view 1 by H when given) and image1, full-size
   // pixels; none below minGlobalShift.
@@ -107,6 +118,9 @@ class FlowInterpolator : public Interpolator {
   cv::Mat g01_, g10_;             // effective flows at time t (rotationMidpoint)
   bool priorIsRotation_ = false;  // the last prior was the rotation hint alone (no shift correction)
   std::uint64_t flowsKey_ = 0;    // pairKey of the pair whose flows f01_, f10_, err0_, err1_ hold (0: none)
+  // workScale 2: the half-size inputs (of pair smallKey_) and the upsampled positions and weights
+  cv::Mat small0c_, small1c_, smallDepth0_, smallDepth1_, fullMap0_, fullMap1_, fullWeights_, fullHoles_;
+  std::uint64_t smallKey_ = 0;
 };
 
 }  // namespace interpslam

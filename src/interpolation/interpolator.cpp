@@ -28,7 +28,11 @@ const std::vector<std::string>& interpolatorNames() {
 
 std::unique_ptr<Interpolator> makeInterpolator(const std::string& name, const InterpolatorOptions& options) {
   if (name == "blend") return std::make_unique<BlendInterpolator>();
-  if (name == "flow") return std::make_unique<FlowInterpolator>();  // threads: the TBB / OpenCV defaults
+  if (name == "flow") {  // threads: the TBB / OpenCV defaults
+    FlowInterpolatorOptions flow;
+    flow.workScale = options.flowWorkScale;
+    return std::make_unique<FlowInterpolator>(flow);
+  }
   if (name == "sepconv") return makeSepconvInterpolator(options);
   throw Error("unknown interpolator '" + name + "' (expected blend, flow or sepconv)");
 }

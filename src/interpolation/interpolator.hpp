@@ -48,6 +48,7 @@ class Interpolator {
 struct InterpolatorOptions {
   std::string modelPath;  // sepconv: ONNX file (empty: the model shipped in models/)
   int threads = 0;        // 0: library default
+  int flowWorkScale = 1;  // flow: FlowInterpolatorOptions::workScale (1 full size, 2 half size)
 };
 
 // "blend" | "flow" | "sepconv"; throws Error for an unknown name (or a sepconv model that cannot be loaded).

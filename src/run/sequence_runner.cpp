@@ -63,6 +63,13 @@ InterpolationConfig interpolationConfig(const Settings& settings, const RunOptio
   c.scheduler.maxFrames = o.maxInterpolated ? *o.maxInterpolated : in.maxFrames;
   if (c.scheduler.maxFrames < 1 || c.scheduler.maxFrames > 16) throw Error("--max-interp: must be in 1..16");
   c.interpolatorOptions.modelPath = o.modelPath;
+  if (o.interpolationScale) {
+    if (*o.interpolationScale != 1 && *o.interpolationScale != 2)
+      throw Error("--interp-scale: must be 1 (full size) or 2 (half size), got " + std::to_string(*o.interpolationScale));
+    if (*o.interpolationScale != 1 && c.interpolator != "flow")
+      throw Error("--interp-scale: applies to the flow interpolator only (this run uses " + c.interpolator + ")");
+    c.interpolatorOptions.flowWorkScale = *o.interpolationScale;
+  }
   return c;
 }
 
@@ -161,6 +168,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.mode = rgbd ? "rgbd" : "mono";
   s.policy = toString(ic.scheduler.policy);
   s.interpolator = ic.interpolator;
+  s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
@@ -347,6 +355,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"interpolation",
        {{"policy", s.policy},
         {"interpolator", s.interpolator},
+        {"work_scale", s.interpolationScale},
         {"beta", s.beta},
         {"allow_keyframes", allowKeyframes},
         {"synthesized_weight", synthesizedWeight},
@@ -406,10 +415,10 @@ std::string formatRunSummary(const RunSummary& s) {
   os << buf;
   if (s.policy != "off") {
     std::snprintf(buf, sizeof buf,
-                  "interpolation %s (%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
+                  "interpolation %s (%s%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
                   "%zu retried, %zu implausible poses refused, %zu keyframes of refused attempts taken out, "
                   "%.1f ms per synthesized frame\n",
-                  s.policy.c_str(), s.interpolator.c_str(), s.beta, s.framesInterpolated, s.synthesizedFrames,
+                  s.policy.c_str(), s.interpolator.c_str(), s.interpolationScale == 2 ? " at half size" : "", s.beta, s.framesInterpolated, s.synthesizedFrames,
                   s.synthesizedAccepted, s.retried, s.implausible, s.discardedKeyFrames, s.interpolationMsPerFrame);
     os << buf;
     if (s.fitInterval) {

@@ -38,6 +38,9 @@ struct RunOptions {
   std::optional<std::string> interpolator;  // blend|flow|sepconv
   std::optional<double> beta, betaPerSecond;
   std::optional<int> maxInterpolated;
+  // The flow interpolator's working resolution (FlowInterpolatorOptions::workScale): 1 full size
+  // (default), 2 half size (about twice as fast; for a live camera)
+  std::optional<int> interpolationScale;
   std::optional<bool> allowKeyframes;
   std::string modelPath;                    // sepconv ONNX
   // The reference-keyframe fallback when the motion model fails: "sturdy" (default: ratio retry,
@@ -95,6 +98,7 @@ struct RunSummary {
   double meanMatches = 0, meanInliers = 0;
   double wallSeconds = 0, fps = 0;
   std::string policy, interpolator;
+  int interpolationScale = 1;  // the flow interpolator's FlowInterpolatorOptions::workScale
   double beta = 0;
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again

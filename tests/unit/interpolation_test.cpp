@@ -314,6 +314,53 @@ TEST(Interpolation, FlowDepthMatchesTheTrueMidpointDepth) {
   }
 }
 
+// FlowInterpolatorOptions::workScale 2: motion, visibility and sample positions at half size, the
+// full-size images sampled through them. The image and its depth stay close to full size's.
+TEST(Interpolation, HalfSizeKeepsTheImageAndDepthOfFullSize) {
+  const Scenario& sc = spin();
+  for (int frame : {kFastFrame, kSlowFrame}) {
+    const Triple tr = renderTriple(sc, frame);
+    InterpolationInput in = inputOf(tr, 0.5, true, true);
+    in.camera = &sc.camera();
+    in.R_10 = relativeRotation(sc, frame, frame + 1);
+    FlowInterpolatorOptions half;
+    half.workScale = 2;
+    const InterpolationOutput full = FlowInterpolator().interpolate(in);
+    const InterpolationOutput h = FlowInterpolator(half).interpolate(in);
+    ASSERT_EQ(h.image.size(), tr.mid.colour.size());
+    ASSERT_EQ(h.image.type(), tr.mid.colour.type());
+    ASSERT_EQ(h.depth.size(), tr.mid.depth.size());
+    ASSERT_EQ(h.depth.type(), CV_32F);
+    const double pFull = psnr(full.image, tr.mid.colour), pHalf = psnr(h.image, tr.mid.colour);
+    const double pBlend = psnr(BlendInterpolator().interpolate(in).image, tr.mid.colour);
+    const DepthStats dFull = depthStats(full.depth, tr.mid.depth), dHalf = depthStats(h.depth, tr.mid.depth);
+    std::printf("frame %d: PSNR full size %.2f dB, half size %.2f dB, blend %.2f dB; depth valid %.1f%% / %.1f%%, "
+                "> 20%% off %.2f%% / %.2f%%\n",
+                frame, pFull, pHalf, pBlend, 100 * dFull.validFraction, 100 * dHalf.validFraction,
+                100 * dFull.badFraction, 100 * dHalf.badFraction);
+    EXPECT_GT(pHalf, pFull - 1.0) << "frame " << frame;
+    EXPECT_GT(pHalf, pBlend + 3.0) << "frame " << frame;
+    EXPECT_GT(dHalf.validFraction, 0.85 * dHalf.trueValidFraction) << "frame " << frame;
+    EXPECT_LT(dHalf.medianRel, 0.05) << "frame " << frame;
+    EXPECT_LT(dHalf.badFraction, 0.03) << "frame " << frame;
+  }
+  // under 64 px either way it works at full size
+  const Triple tr = renderTriple(sc, kFastFrame);
+  InterpolationInput small = inputOf(tr, 0.5);
+  const cv::Rect roi(0, 0, 80, 60);
+  small.image0 = tr.a.colour(roi).clone();
+  small.image1 = tr.b.colour(roi).clone();
+  FlowInterpolatorOptions half;
+  half.workScale = 2;
+  FlowInterpolatorOptions fullOptions;
+  EXPECT_EQ(cv::norm(FlowInterpolator(half).interpolate(small).image, FlowInterpolator(fullOptions).interpolate(small).image,
+                     cv::NORM_INF),
+            0.0);
+  FlowInterpolatorOptions bad;
+  bad.workScale = 3;
+  EXPECT_THROW(FlowInterpolator{bad}, Error);
+}
+
 // A textured foreground square (depth 1 m) moving 12 px over a textured background (3 m) moving 4 px:
 // the output depth must be 1 or 3 (or unknown), never in between, and follow the true motion.
 TEST(Interpolation, FlowDepthIsNotInventedAtDepthEdges) {
@@ -390,15 +437,19 @@ TEST(Interpolation, FlowsOfAPairAreReusedWithTheSameOutput) {
   // the synthesized frames between one real pair share its flows (pairKey): each output is the
   // one computed from scratch, bit for bit, and only the first call estimates the flows
   const Scenario& sc = spin();
+  for (int scale : {1, 2})
   for (bool depth : {false, true})
     for (bool hint : {false, true}) {
+      SCOPED_TRACE("work scale " + std::to_string(scale));
+      FlowInterpolatorOptions o;
+      o.workScale = scale;
       const Triple tr = renderTriple(sc, kFastFrame);
       InterpolationInput in = inputOf(tr, 0.25, true, depth);
       if (hint) {
         in.camera = &sc.camera();
         in.R_10 = relativeRotation(sc, kFastFrame, kFastFrame + 1);
       }
-      FlowInterpolator fresh, cached;
+      FlowInterpolator fresh(o), cached(o);
       for (double t : {0.25, 0.5, 0.75}) {
         in.t = t;
         in.pairKey = 0;
