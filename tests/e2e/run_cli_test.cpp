@@ -394,6 +394,25 @@ TEST_F(RunCli, RealtimeFeedsFramesAtTheirTimestamps) {
   EXPECT_GE(j["wall_seconds"].get<double>(), 0.95 * span) << "span " << span << " s";
 }
 
+TEST_F(RunCli, InterpScaleTwoSynthesizesAtHalfSize) {
+  // --interp-scale 2: the flow interpolator works at half size (stats.json and the summary say so),
+  // the run tracks as at full size, and its synthesized frames (so its poses) are not full size's
+  std::string trajectories[2];
+  for (int scale : {1, 2}) {
+    TempDir out;
+    auto r = runCli("run --dataset '" + seq().string() + "' --out '" + out.path().string() +
+                    "' --sequential --quiet --interp always --max-frames 15 --interp-scale " + std::to_string(scale));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("(flow at half size,") != std::string::npos, scale == 2) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_EQ(j["interpolation"]["work_scale"], scale);
+    EXPECT_GE(j["interpolation"]["synthesized_frames"].get<int>(), 10);
+    EXPECT_EQ(j["tracked"], 15);
+    trajectories[scale - 1] = readText(out / "trajectory.txt");
+  }
+  EXPECT_NE(trajectories[0], trajectories[1]);
+}
+
 TEST_F(RunCli, FitIntervalIsRecordedAndSummarized) {
   // --realtime --fit-interval yes: stats.json says so, with the plans it cut per frame and in all;
   // the summary names it (what it cuts: InterpolationSlam.FittingTheFrameIntervalCutsThePlanOfASlowInterpolator)
