@@ -291,9 +291,9 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
     timings_.total = ms(tStart, Clock::now());
     return out;
   }
-  // Half size: the motion, visibility and sample positions at half the resolution, then the
-  // positions and weights upsampled (bilinear; a position x_h of the half image is 2 x_h + 0.5 at
-  // full size, OpenCV's pixel-centre convention) and both full-size images sampled through them.
+  // Half size: the motion, visibility and sample positions at half the resolution (odd sizes
+  // rounded up), then the positions and weights upsampled (bilinear, OpenCV's pixel-centre
+  // convention) and both full-size images sampled through them.
   const bool reuse = in.pairKey != 0 && in.pairKey == smallKey_ && small0c_.size() == cv::Size((W + 1) / 2, (H + 1) / 2);
   InterpolationInput work = in;
   if (!reuse) {
@@ -323,9 +323,14 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
   buildMaps(work);
   const auto tCompose = Clock::now();
   const cv::Size full(W, H);
+  // a half-size position x is (x + 0.5) W / w - 0.5 at full size (2x + 0.5 for an even W)
+  const float sx = static_cast<float>(W) / small0c_.cols, sy = static_cast<float>(H) / small0c_.rows;
   for (auto [from, to] : {std::pair{&map0_, &fullMap0_}, std::pair{&map1_, &fullMap1_}}) {
     cv::resize(*from, *to, full, 0, 0, cv::INTER_LINEAR);
-    to->convertTo(*to, CV_32FC2, 2.0, 0.5);
+    parallelRows(H, [&, to = to](int y) {
+      cv::Vec2f* m = to->ptr<cv::Vec2f>(y);
+      for (int x = 0; x < W; ++x) m[x] = cv::Vec2f((m[x][0] + 0.5f) * sx - 0.5f, (m[x][1] + 0.5f) * sy - 0.5f);
+    });
   }
   cv::resize(weights_, fullWeights_, full, 0, 0, cv::INTER_LINEAR);
   cv::resize(holes_, fullHoles_, full, 0, 0, cv::INTER_NEAREST);

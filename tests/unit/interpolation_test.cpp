@@ -344,6 +344,21 @@ TEST(Interpolation, HalfSizeKeepsTheImageAndDepthOfFullSize) {
     EXPECT_LT(dHalf.medianRel, 0.05) << "frame " << frame;
     EXPECT_LT(dHalf.badFraction, 0.03) << "frame " << frame;
   }
+  // an odd size (KITTI's 1241 px): the half size is rounded up and the positions follow it
+  {
+    const Triple tr = renderTriple(sc, kFastFrame);
+    const cv::Rect odd(0, 0, 301, 219);
+    const cv::Mat a = tr.a.colour(odd).clone(), b = tr.b.colour(odd).clone(), mid = tr.mid.colour(odd).clone();
+    InterpolationInput in = inputOf(tr, 0.5);
+    in.image0 = a;
+    in.image1 = b;
+    FlowInterpolatorOptions half;
+    half.workScale = 2;
+    const double pFull = psnr(FlowInterpolator().interpolate(in).image, mid);
+    const double pHalf = psnr(FlowInterpolator(half).interpolate(in).image, mid);
+    std::printf("301x219: PSNR full size %.2f dB, half size %.2f dB\n", pFull, pHalf);
+    EXPECT_GT(pHalf, pFull - 1.5);  // 1.0 dB lower measured; positions as for an even size: 4.0 dB lower
+  }
   // under 64 px either way it works at full size
   const Triple tr = renderTriple(sc, kFastFrame);
   InterpolationInput small = inputOf(tr, 0.5);
