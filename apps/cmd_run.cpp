@@ -52,7 +52,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--max-interp", *maxInterp, "Most synthesized frames between two real frames (default 4)");
   app->add_option("--interp-scale", *interpScale,
                   "1|2: the flow interpolator's working resolution, 1 full size (default) or 2 half size (about "
-                  "twice as fast, a little less accurate: for a live camera with --realtime)");
+                  "twice as fast, less accurate on real images: for a live camera with --realtime)");
   app->add_option("--allow-keyframes", *allowKf, "yes|no: may synthesized frames become keyframes");
   app->add_option("--synthesized-weight", *synthWeight,
                   "Local bundle adjustment: information of a synthesized keyframe's observations relative to a real "
