@@ -61,6 +61,10 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
   app->add_flag("--realtime", o->realtime,
                 "Feed frames at the dataset's own rate (by timestamp) as a live camera would; threaded runs only");
   auto fitInterval = std::make_shared<std::string>();
+  auto retrackOnset = std::make_shared<std::string>();
+  app->add_option("--retrack-onset", *retrackOnset,
+                  "yes|no: adaptive tracks a real frame again through synthesized frames when it turned by more "
+                  "than beta where the motion model predicted less (a turn's onset; default no)");
   app->add_option("--fit-interval", *fitInterval,
                   "yes|no: with --realtime, cut adaptive's planned synthesized frames to as many as fit in a frame "
                   "interval at their measured cost (default no; retries are not cut)");
@@ -81,7 +85,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
-  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, interpScale, allowKf, synthWeight, fitInterval, app] {
+  cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, interpScale, allowKf, synthWeight, fitInterval, retrackOnset, app] {
                     if (o->settings.empty()) {
                       const std::filesystem::path own = o->dataset / "settings.yaml";
                       std::error_code ec;
@@ -101,6 +105,7 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (app->count("--synthesized-weight")) o->synthesizedWeight = *synthWeight;
                     o->allowKeyframes = yesNo("--allow-keyframes", *allowKf);
                     o->fitInterval = yesNo("--fit-interval", *fitInterval).value_or(false);
+                    o->retrackOnset = yesNo("--retrack-onset", *retrackOnset);
                     if (!format->empty()) o->format = parseDatasetFormat(*format);
                     if (app->count("--max-frames")) {
                       if (*maxFrames <= 0) throw Error("--max-frames: must be a positive number");

@@ -41,6 +41,11 @@ struct SchedulerOptions {
   // one is kept; retries are not cut). Off by default: with it the plan depends on timing, so
   // runs are not repeatable.
   bool fitFrameInterval = false;
+  // Adaptive: a real frame tracked directly (nothing planned) that turned by more than beta since
+  // the last one (a turn that began within the interval) is tracked again through the synthesized
+  // frames planned for that rotation (InterpolatingTracker), kept when accepted. Off by default:
+  // measured better on 5 of 8 sequences but worse on the real one (docs/measurements.md).
+  bool retrackOnset = false;
 };
 
 class InterpolationScheduler {

@@ -119,6 +119,7 @@ RunSummary runSequence(const RunOptions& o) {
   if (o.fitInterval && !o.realtime)
     throw Error("--fit-interval yes: needs --realtime (it fits the plan to a live camera's frame interval)");
   ic.scheduler.fitFrameInterval = o.fitInterval;
+  if (o.retrackOnset) ic.scheduler.retrackOnset = *o.retrackOnset;
   if (o.monoGuards != "yes" && o.monoGuards != "no")
     throw Error("--mono-guards: expected yes or no, got '" + o.monoGuards + "'");
   if (o.farPoints != "yes" && o.farPoints != "no")
@@ -199,6 +200,7 @@ RunSummary runSequence(const RunOptions& o) {
     s.synthesizedAccepted += rep.synthesized;
     s.framesInterpolated += rep.fired;
     s.retried += rep.retried;
+    s.onsetRetracked += rep.onsetRetracked;
     s.implausible += rep.implausible;
     s.plansCut += rep.planCut;
     interpMs += rep.interpolationMs;
@@ -247,6 +249,7 @@ RunSummary runSequence(const RunOptions& o) {
                         {"synthesized_total", rep.synthesizedTotal},
                         {"attempts", rep.attempts},
                         {"retried", rep.retried},
+                        {"onset_retracked", rep.onsetRetracked},
                         {"implausible", rep.implausible},
                         {"plan_cut", rep.planCut},
                         {"interp_ms", rep.interpolationMs},
@@ -363,6 +366,8 @@ RunSummary runSequence(const RunOptions& o) {
         {"synthesized_frames", s.synthesizedFrames},
         {"synthesized_accepted", s.synthesizedAccepted},
         {"retried_frames", s.retried},
+        {"onset_retracked", s.onsetRetracked},
+        {"retrack_onset", ic.scheduler.retrackOnset},
         {"implausible_attempts", s.implausible},
         {"fit_interval", s.fitInterval},
         {"plans_cut", s.plansCut},
@@ -396,7 +401,7 @@ RunSummary runSequence(const RunOptions& o) {
 
 std::string formatRunSummary(const RunSummary& s) {
   std::ostringstream os;
-  char buf[256];
+  char buf[512];
   std::snprintf(buf, sizeof buf, "frames %zu  tracked %zu (%.1f%%)  lost %zu  relocalized %zu  resets %zu\n", s.frames,
                 s.tracked, s.frames ? 100.0 * s.tracked / s.frames : 0.0, s.lost, s.relocalized, s.resets);
   os << "mode " << s.mode << "\n" << buf;
@@ -416,10 +421,10 @@ std::string formatRunSummary(const RunSummary& s) {
   if (s.policy != "off") {
     std::snprintf(buf, sizeof buf,
                   "interpolation %s (%s%s, beta %.3f rad): %zu real frames interpolated, %zu synthesized (%zu kept), "
-                  "%zu retried, %zu implausible poses refused, %zu keyframes of refused attempts taken out, "
-                  "%.1f ms per synthesized frame\n",
+                  "%zu retried, %zu onsets tracked again, %zu implausible poses refused, %zu keyframes of refused "
+                  "attempts taken out, %.1f ms per synthesized frame\n",
                   s.policy.c_str(), s.interpolator.c_str(), s.interpolationScale == 2 ? " at half size" : "", s.beta, s.framesInterpolated, s.synthesizedFrames,
-                  s.synthesizedAccepted, s.retried, s.implausible, s.discardedKeyFrames, s.interpolationMsPerFrame);
+                  s.synthesizedAccepted, s.retried, s.onsetRetracked, s.implausible, s.discardedKeyFrames, s.interpolationMsPerFrame);
     os << buf;
     if (s.fitInterval) {
       std::snprintf(buf, sizeof buf, "  fitted to the frame interval (--fit-interval): %zu plans cut\n", s.plansCut);

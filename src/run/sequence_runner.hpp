@@ -54,6 +54,9 @@ struct RunOptions {
   // With realtime: cut adaptive's planned synthesized frames to what fits in a frame interval
   // (SchedulerOptions::fitFrameInterval); off by default; true without realtime is an error.
   bool fitInterval = false;
+  // Adaptive: track a turn's onset again through synthesized frames (SchedulerOptions::retrackOnset;
+  // unset: the default, no)
+  std::optional<bool> retrackOnset;
   // Monocular runs on a dataset with depth images: check the map's scale against the measured
   // depth at every new keyframe (System::lastKeyFrameDepthScale). The depth is read for this only;
   // tracking never sees it.
@@ -101,6 +104,7 @@ struct RunSummary {
   int interpolationScale = 1;  // the flow interpolator's FlowInterpolatorOptions::workScale
   double beta = 0;
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
+  std::size_t onsetRetracked = 0;  // real frames tracked again at a turn's onset (SchedulerOptions::retrackOnset)
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again
   bool fitInterval = false;            // SchedulerOptions::fitFrameInterval was on
   std::size_t plansCut = 0;            // real frames whose plan it cut

@@ -22,7 +22,8 @@ InterpolatingTracker::InterpolatingTracker(System& system, const InterpolationCo
 }
 
 InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat& image, const cv::Mat& depth,
-                                                            double timestamp, bool hint, RealFrameReport& report) {
+                                                            double timestamp, bool hint, RealFrameReport& report,
+                                                            const std::optional<SE3>& given) {
   Attempt a;
   Tracking& tracking = system_.tracking();
   // The motion between the real frames that the synthesized frames split: the motion model's in
@@ -30,8 +31,8 @@ InterpolatingTracker::Attempt InterpolatingTracker::attempt(int n, const cv::Mat
   // model has just failed (a turn that started or stopped suddenly), the rotation measured from
   // the two images, with the motion model's translation. It gives the interpolator its rotation
   // hint and the tracker the motion prior of the first synthesized step.
-  std::optional<SE3> motion = realVelocity_;
-  if (!hint && n > 0) {
+  std::optional<SE3> motion = given ? given : realVelocity_;
+  if (!given && !hint && n > 0) {
     if (!imageRotationTried_) {
       imageRotation_ = rotationFromImageShift(prevImage_, image, camera_);
       imageRotationTried_ = true;
@@ -136,6 +137,27 @@ RealFrameReport InterpolatingTracker::process(const cv::Mat& image, const cv::Ma
     };
     accepted = attempt(planned, image, depth, timestamp, true, report);
     bool good = consider(accepted, planned, true);
+    // A turn's onset (adaptive): the motion model predicted too little rotation to plan a
+    // synthesized frame, but the real frame tracked turned by more than beta. It is tracked again
+    // through the frames adaptive plans for that rotation, their hint the rotation just tracked
+    // (the motion model's translation), and that attempt is kept when it is accepted.
+    if (good && planned == 0 && scheduler_.options().retrackOnset && accepted.real.T_cw && prevPose_) {
+      const SE3 measured = (*accepted.real.T_cw) * prevPose_->inverse();
+      const int n = scheduler_.planned(-1.0, rotationAngle(measured.R), dt);
+      if (n > 0) {
+        tracking.restore(snap);
+        const SE3 motion(measured.R, realVelocity_ ? realVelocity_->t : Eigen::Vector3d::Zero());
+        Attempt onset = attempt(n, image, depth, timestamp, true, report, motion);
+        if (judge(onset, report) == Verdict::Accepted) {
+          accepted = std::move(onset);
+          report.onsetRetracked = true;
+        } else {  // the direct attempt again, as it was
+          tracking.restore(snap);
+          accepted = attempt(planned, image, depth, timestamp, true, report);
+          good = consider(accepted, planned, true);
+        }
+      }
+    }
     for (std::size_t k = 0; !good && k < retries.size(); ++k) {
       tracking.restore(snap);
       Attempt a = attempt(retries[k], image, depth, timestamp, false, report);

@@ -41,6 +41,7 @@ struct RealFrameReport {
   int synthesizedTotal = 0;        // in all attempts
   int attempts = 0;                // tracking attempts (1 without retries)
   bool retried = false;
+  bool onsetRetracked = false;     // tracked again through synthesized frames at a turn's onset (kept)
   int implausible = 0;             // attempts thrown away for an implausible rotation
   bool planCut = false;            // SchedulerOptions::fitFrameInterval cut the plan
   double interpolationMs = 0;      // time spent synthesizing (all attempts)
@@ -71,8 +72,10 @@ class InterpolatingTracker {
   Verdict judge(const Attempt& a, RealFrameReport& report) const;
   // Carries the poses kept between real frames through the map's corrections (loop closing).
   void followMapCorrections();
+  // motion: the motion between the real frames to split (default: the motion model's, or in a
+  // retry the rotation measured from the images).
   Attempt attempt(int n, const cv::Mat& image, const cv::Mat& depth, double timestamp, bool hint,
-                  RealFrameReport& report);
+                  RealFrameReport& report, const std::optional<SE3>& motion = std::nullopt);
 
   System& system_;
   InterpolationScheduler scheduler_;

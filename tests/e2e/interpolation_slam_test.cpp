@@ -467,6 +467,54 @@ TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
   }
 }
 
+// SchedulerOptions::retrackOnset: where a turn begins within a frame interval the motion model
+// predicts too little rotation to plan a synthesized frame; the real frame, tracked directly,
+// turned by more than beta, and is tracked again through the frames adaptive plans for that
+// rotation (their hint the rotation just tracked). Off by default.
+TEST(InterpolationSlam, RetrackingAnOnsetTracksItAgainThroughSynthesizedFrames) {
+  ScenarioOptions o;
+  o.frames = 50;
+  o.start = 100;  // spin's ramped onset
+  o.width = 320;
+  o.height = 240;
+  o.rate = 0.10;
+  o.seed = 2;
+  Scenario sc(ScenarioKind::Spin, o);
+  Trajectory gt = sc.groundTruth();
+  for (bool retrack : {false, true}) {
+    Settings s = settingsFor(sc);
+    SystemOptions so;
+    so.rgbd = true;
+    so.sequential = true;
+    System sys(s, so);
+    InterpolationConfig ic;
+    ic.scheduler.policy = InterpolationPolicy::Adaptive;
+    ic.scheduler.retrackOnset = retrack;
+    InterpolatingTracker tracker(sys, ic, s.camera);
+    const double beta = ic.scheduler.threshold.perFrame(1.0 / 30);
+    int tracked = 0, onsets = 0;
+    for (int i = 0; i < sc.frames(); ++i) {
+      RenderedImage img = sc.renderFrame(i);
+      RealFrameReport r = tracker.process(img.colour, img.depth, gt[i].timestamp);
+      tracked += r.result.tracked;
+      if (!r.onsetRetracked) continue;
+      ++onsets;
+      EXPECT_LE(r.thetaPredicted, beta) << "frame " << i << ": an onset is where nothing was planned";
+      EXPECT_GE(r.synthesized, 1) << "frame " << i;
+      EXPECT_EQ(r.syntheticResults.size(), static_cast<std::size_t>(r.synthesized));
+      EXPECT_GE(r.attempts, 2) << "frame " << i << ": tracked directly first";
+    }
+    sys.finish();
+    std::printf("retrack onset %d: %d tracked, %d onsets tracked again\n", retrack, tracked, onsets);
+    EXPECT_EQ(tracked, sc.frames());
+    if (retrack) {
+      EXPECT_GE(onsets, 1) << "the ramp's first fast frames are onsets";
+    } else {
+      EXPECT_EQ(onsets, 0);
+    }
+  }
+}
+
 TEST(InterpolationSlam, MonocularStreetTurnAdaptiveTracksThrough) {
   // a car camera at 10 Hz: 40 m straight, then a 90-degree corner with the yaw rate ramping to
   // 0.15 rad/frame (frames 50-77), then straight on; monocular, local mapping inline

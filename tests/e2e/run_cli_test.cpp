@@ -507,6 +507,8 @@ TEST_F(RunCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-interp -1" + o, "--max-interp"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --max-interp 99" + o, "--max-interp"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --interp-scale 3" + o, "--interp-scale"},
+      {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --retrack-onset maybe" + o,
+       "--retrack-onset"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --interp-scale 2 --interpolator blend" + o,
        "--interp-scale"},
       {"run --dataset '" + seq().string() + "' --settings '" + settings + "' --allow-keyframes maybe" + o,
