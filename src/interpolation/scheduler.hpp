@@ -44,7 +44,7 @@ struct SchedulerOptions {
   // Adaptive: a real frame tracked directly (nothing planned) that turned by more than beta since
   // the last one (a turn that began within the interval) is tracked again through the synthesized
   // frames planned for that rotation (InterpolatingTracker), kept when accepted. Off by default:
-  // measured better on 6 of 9 sequences but worse on the real one (docs/measurements.md).
+  // measured better on 8 of 14 sequences, worse on 6, the real one among them (docs/measurements.md).
   bool retrackOnset = false;
 };
 
