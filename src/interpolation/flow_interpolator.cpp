@@ -285,56 +285,54 @@ InterpolationOutput FlowInterpolator::interpolate(const InterpolationInput& in) 
   const bool half = scale == 2 && W >= 64 && H >= 64;  // tiny images: at full size
   if (!half) {
     buildMaps(in);
-    const auto tCompose = Clock::now();
-    InterpolationOutput out = compose(in, map0_, map1_, weights_, holes_);
-    timings_.compose = ms(tCompose, Clock::now());
-    timings_.total = ms(tStart, Clock::now());
-    return out;
-  }
-  // Half size: the motion, visibility and sample positions at half the resolution (odd sizes
-  // rounded up), then the positions and weights upsampled (bilinear, OpenCV's pixel-centre
-  // convention) and both full-size images sampled through them.
-  const bool reuse = in.pairKey != 0 && in.pairKey == smallKey_ && small0c_.size() == cv::Size((W + 1) / 2, (H + 1) / 2);
-  InterpolationInput work = in;
-  if (!reuse) {
-    smallKey_ = 0;
+  } else {
+    // Half size: the motion, visibility and sample positions at half the resolution (odd sizes
+    // rounded up), then the positions and weights upsampled (bilinear, OpenCV's pixel-centre
+    // convention) and both full-size images sampled through them.
     const cv::Size size((W + 1) / 2, (H + 1) / 2);
-    cv::resize(in.image0, small0c_, size, 0, 0, cv::INTER_AREA);
-    cv::resize(in.image1, small1c_, size, 0, 0, cv::INTER_AREA);
-    if (!in.depth0.empty()) {
-      cv::resize(in.depth0, smallDepth0_, size, 0, 0, cv::INTER_NEAREST);
-      cv::resize(in.depth1, smallDepth1_, size, 0, 0, cv::INTER_NEAREST);
+    if (!(in.pairKey != 0 && in.pairKey == smallKey_ && small0c_.size() == size)) {
+      smallKey_ = 0;
+      cv::resize(in.image0, small0c_, size, 0, 0, cv::INTER_AREA);
+      cv::resize(in.image1, small1c_, size, 0, 0, cv::INTER_AREA);
+      if (!in.depth0.empty()) {
+        cv::resize(in.depth0, smallDepth0_, size, 0, 0, cv::INTER_NEAREST);
+        cv::resize(in.depth1, smallDepth1_, size, 0, 0, cv::INTER_NEAREST);
+      }
+      smallKey_ = in.pairKey;
     }
-    smallKey_ = in.pairKey;
+    InterpolationInput work = in;
+    work.image0 = small0c_;
+    work.image1 = small1c_;
+    if (!in.depth0.empty()) {
+      work.depth0 = smallDepth0_;
+      work.depth1 = smallDepth1_;
+    }
+    PinholeCamera sized;  // rotationHomography() scales K to the half size from the camera's size
+    if (in.camera && in.camera->width <= 0) {
+      sized = *in.camera;
+      sized.width = W;
+      sized.height = H;
+      work.camera = &sized;
+    }
+    buildMaps(work);
   }
-  work.image0 = small0c_;
-  work.image1 = small1c_;
-  if (!in.depth0.empty()) {
-    work.depth0 = smallDepth0_;
-    work.depth1 = smallDepth1_;
-  }
-  PinholeCamera sized;  // rotationHomography() scales K to the half size from the camera's size
-  if (in.camera && in.camera->width <= 0) {
-    sized = *in.camera;
-    sized.width = W;
-    sized.height = H;
-    work.camera = &sized;
-  }
-  buildMaps(work);
   const auto tCompose = Clock::now();
-  const cv::Size full(W, H);
-  // a half-size position x is (x + 0.5) W / w - 0.5 at full size (2x + 0.5 for an even W)
-  const float sx = static_cast<float>(W) / small0c_.cols, sy = static_cast<float>(H) / small0c_.rows;
-  for (auto [from, to] : {std::pair{&map0_, &fullMap0_}, std::pair{&map1_, &fullMap1_}}) {
-    cv::resize(*from, *to, full, 0, 0, cv::INTER_LINEAR);
-    parallelRows(H, [&, to = to](int y) {
-      cv::Vec2f* m = to->ptr<cv::Vec2f>(y);
-      for (int x = 0; x < W; ++x) m[x] = cv::Vec2f((m[x][0] + 0.5f) * sx - 0.5f, (m[x][1] + 0.5f) * sy - 0.5f);
-    });
+  if (half) {
+    const cv::Size full(W, H);
+    // a half-size position x is (x + 0.5) W / w - 0.5 at full size (2x + 0.5 for an even W)
+    const float sx = static_cast<float>(W) / small0c_.cols, sy = static_cast<float>(H) / small0c_.rows;
+    for (auto [from, to] : {std::pair{&map0_, &fullMap0_}, std::pair{&map1_, &fullMap1_}}) {
+      cv::resize(*from, *to, full, 0, 0, cv::INTER_LINEAR);
+      parallelRows(H, [&, to = to](int y) {
+        cv::Vec2f* m = to->ptr<cv::Vec2f>(y);
+        for (int x = 0; x < W; ++x) m[x] = cv::Vec2f((m[x][0] + 0.5f) * sx - 0.5f, (m[x][1] + 0.5f) * sy - 0.5f);
+      });
+    }
+    cv::resize(weights_, fullWeights_, full, 0, 0, cv::INTER_LINEAR);
+    cv::resize(holes_, fullHoles_, full, 0, 0, cv::INTER_NEAREST);
   }
-  cv::resize(weights_, fullWeights_, full, 0, 0, cv::INTER_LINEAR);
-  cv::resize(holes_, fullHoles_, full, 0, 0, cv::INTER_NEAREST);
-  InterpolationOutput out = compose(in, fullMap0_, fullMap1_, fullWeights_, fullHoles_);
+  InterpolationOutput out = half ? compose(in, fullMap0_, fullMap1_, fullWeights_, fullHoles_)
+                                 : compose(in, map0_, map1_, weights_, holes_);
   timings_.compose = ms(tCompose, Clock::now());
   timings_.total = ms(tStart, Clock::now());
   return out;

@@ -119,6 +119,40 @@ Scenario spinPart(double start, int frames, double rate, std::uint64_t seed) {
   return Scenario(ScenarioKind::Spin, o);
 }
 
+// `frames` frames of the plain spin script from script frame `start`, 320x240, 0.10 rad/frame, seed 2.
+Scenario smallSpin(double start, int frames) {
+  ScenarioOptions o;
+  o.frames = frames;
+  o.start = start;
+  o.width = 320;
+  o.height = 240;
+  o.rate = 0.10;
+  o.seed = 2;
+  return Scenario(ScenarioKind::Spin, o);
+}
+
+// An RGB-D system run sequentially on a scenario's settings, and the adaptive policy's tracker on
+// it with the given scheduler options (their policy set to adaptive).
+struct AdaptiveRig {
+  AdaptiveRig(const Scenario& sc, const SchedulerOptions& scheduler)
+      : settings(settingsFor(sc)), system(settings, systemOptions()), tracker(system, config(scheduler), settings.camera) {}
+  static SystemOptions systemOptions() {
+    SystemOptions so;
+    so.rgbd = true;
+    so.sequential = true;
+    return so;
+  }
+  static InterpolationConfig config(const SchedulerOptions& scheduler) {
+    InterpolationConfig ic;
+    ic.scheduler = scheduler;
+    ic.scheduler.policy = InterpolationPolicy::Adaptive;
+    return ic;
+  }
+  Settings settings;
+  System system;
+  InterpolatingTracker tracker;
+};
+
 }  // namespace
 
 TEST(InterpolationSlam, PioneerTurnOnTheSpotAdaptiveBeatsOff) {
@@ -418,27 +452,15 @@ TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
       return inner->interpolate(in);
     }
   };
-  ScenarioOptions o;
-  o.frames = 40;
-  o.start = 40;
-  o.width = 320;
-  o.height = 240;
-  o.rate = 0.10;
-  o.seed = 2;
-  Scenario sc(ScenarioKind::Spin, o);
+  const Scenario sc = smallSpin(40, 40);
   Trajectory gt = sc.groundTruth();
   ASSERT_NEAR(gt[1].timestamp - gt[0].timestamp, 1.0 / 30, 1e-6);
   for (bool fit : {false, true}) {
-    Settings s = settingsFor(sc);
-    SystemOptions so;
-    so.rgbd = true;
-    so.sequential = true;
-    System sys(s, so);
-    InterpolationConfig ic;
-    ic.scheduler.policy = InterpolationPolicy::Adaptive;
-    ic.scheduler.maxFrames = 4;
-    ic.scheduler.fitFrameInterval = fit;
-    InterpolatingTracker tracker(sys, ic, s.camera);
+    SchedulerOptions scheduler;
+    scheduler.maxFrames = 4;
+    scheduler.fitFrameInterval = fit;
+    AdaptiveRig rig(sc, scheduler);
+    InterpolatingTracker& tracker = rig.tracker;
     tracker.setInterpolator(std::make_unique<SlowInterpolator>());
     int cut = 0, planned3 = 0, tracked = 0, fastPlanned = 0;
     for (int i = 0; i < sc.frames(); ++i) {
@@ -452,7 +474,7 @@ TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
         EXPECT_LE(r.synthesized, 1) << "frame " << i;
       }
     }
-    sys.finish();
+    rig.system.finish();
     std::printf("fit %d: %d tracked, %d frames predicted fast, %d plans cut, %d planned attempts of 3\n", fit, tracked,
                 fastPlanned, cut, planned3);
     ASSERT_GE(fastPlanned, 10) << "the burst must be predicted fast";
@@ -472,26 +494,14 @@ TEST(InterpolationSlam, FittingTheFrameIntervalCutsThePlanOfASlowInterpolator) {
 // turned by more than beta, and is tracked again through the frames adaptive plans for that
 // rotation (their hint the rotation just tracked). Off by default.
 TEST(InterpolationSlam, RetrackingAnOnsetTracksItAgainThroughSynthesizedFrames) {
-  ScenarioOptions o;
-  o.frames = 50;
-  o.start = 100;  // spin's ramped onset
-  o.width = 320;
-  o.height = 240;
-  o.rate = 0.10;
-  o.seed = 2;
-  Scenario sc(ScenarioKind::Spin, o);
+  const Scenario sc = smallSpin(100, 50);  // spin's ramped onset
   Trajectory gt = sc.groundTruth();
   for (bool retrack : {false, true}) {
-    Settings s = settingsFor(sc);
-    SystemOptions so;
-    so.rgbd = true;
-    so.sequential = true;
-    System sys(s, so);
-    InterpolationConfig ic;
-    ic.scheduler.policy = InterpolationPolicy::Adaptive;
-    ic.scheduler.retrackOnset = retrack;
-    InterpolatingTracker tracker(sys, ic, s.camera);
-    const double beta = ic.scheduler.threshold.perFrame(1.0 / 30);
+    SchedulerOptions scheduler;
+    scheduler.retrackOnset = retrack;
+    AdaptiveRig rig(sc, scheduler);
+    InterpolatingTracker& tracker = rig.tracker;
+    const double beta = tracker.scheduler().options().threshold.perFrame(1.0 / 30);
     int tracked = 0, onsets = 0;
     for (int i = 0; i < sc.frames(); ++i) {
       RenderedImage img = sc.renderFrame(i);
@@ -504,7 +514,7 @@ TEST(InterpolationSlam, RetrackingAnOnsetTracksItAgainThroughSynthesizedFrames) 
       EXPECT_EQ(r.syntheticResults.size(), static_cast<std::size_t>(r.synthesized));
       EXPECT_GE(r.attempts, 2) << "frame " << i << ": tracked directly first";
     }
-    sys.finish();
+    rig.system.finish();
     std::printf("retrack onset %d: %d tracked, %d onsets tracked again\n", retrack, tracked, onsets);
     EXPECT_EQ(tracked, sc.frames());
     if (retrack) {
