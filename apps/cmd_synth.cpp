@@ -23,6 +23,7 @@ struct SynthArgs {
   double noise = 0.0;
   int blur = 1;
   double exposure = 0.5;
+  double readout = 0.0;
   double start = 0.0;
   int burstFrames = 0, burstOnset = 40, burstRamp = 0;
   std::string texture = "colourful";
@@ -66,6 +67,7 @@ int runSynth(const SynthArgs& a, const CLI::App& app) {
   if (a.blur < 1) throw Error("--blur must be >= 1 sub-frames (1: no blur), got " + std::to_string(a.blur));
   o.blurSamples = a.blur;
   o.exposure = a.exposure;
+  o.readoutTime = a.readout;
   if (!(a.start >= 0)) throw Error("--start must be >= 0 frames into the script, got " + std::to_string(a.start));
   o.start = a.start;
   o.burstFrames = a.burstFrames;
@@ -123,6 +125,9 @@ void addSynthCommand(CLI::App& root, Commands& cmds) {
   app->add_option("--noise", args->noise, "Gaussian image noise sigma in grey levels (default 0)");
   app->add_option("--blur", args->blur, "motion blur: sub-renders averaged over the exposure (default 1: none)");
   app->add_option("--exposure", args->exposure, "exposure for --blur, in frame intervals, 0..1 (default 0.5)");
+  app->add_option("--readout-time", args->readout,
+                  "rolling shutter: seconds from the first row's exposure to the last's, 0..1/fps (default 0: a global "
+                  "shutter); colour and depth alike, e.g. 0.02 as a Kinect v1's colour camera");
   app->add_option("--start", args->start,
                   "begin this many frames into the scenario's script (default 0), e.g. 100 for spin's ramped onset");
   app->add_option("--burst-frames", args->burstFrames,

@@ -96,6 +96,16 @@ RunSummary runSequence(const RunOptions& o) {
   if ((dataset->size() + o.stride - 1) / o.stride < 2)
     throw Error("--stride: " + std::to_string(o.stride) + " leaves fewer than 2 of the " +
                 std::to_string(dataset->size()) + " frames of " + o.dataset.string());
+  if (o.readoutTime) {
+    // a rolling shutter reads its rows within one frame interval of the camera (before --stride)
+    if (!(*o.readoutTime >= 0 && *o.readoutTime <= 1.0 / settings.fps)) {
+      std::ostringstream os;
+      os << "--readout-time: must be in 0 .. " << 1.0 / settings.fps
+         << " s (one frame interval at the settings' Camera.fps), got " << *o.readoutTime;
+      throw Error(os.str());
+    }
+    settings.readoutTime = *o.readoutTime;
+  }
   if (o.stride > 1) settings.fps = std::max(1.0, settings.fps / static_cast<double>(o.stride));
   // image size: the settings' when given, else the first image's
   {
@@ -171,6 +181,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.interpolator = ic.interpolator;
   s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
+  s.readoutTime = settings.readoutTime;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);
@@ -331,6 +342,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"sequential", o.sequential},
       {"seed", o.seed},
       {"stride", o.stride},
+      {"readout_time", s.readoutTime},
       {"frames", s.frames},
       {"frames_planned", s.plannedFrames},
       {"interrupted", s.interruptedBy.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.interruptedBy)},
@@ -404,7 +416,9 @@ std::string formatRunSummary(const RunSummary& s) {
   char buf[512];
   std::snprintf(buf, sizeof buf, "frames %zu  tracked %zu (%.1f%%)  lost %zu  relocalized %zu  resets %zu\n", s.frames,
                 s.tracked, s.frames ? 100.0 * s.tracked / s.frames : 0.0, s.lost, s.relocalized, s.resets);
-  os << "mode " << s.mode << "\n" << buf;
+  os << "mode " << s.mode;
+  if (s.readoutTime > 0) os << ", rolling shutter corrected (readout " << s.readoutTime * 1000.0 << " ms)";
+  os << "\n" << buf;
   std::snprintf(buf, sizeof buf, "map: %zu keyframes, %zu points;  matches/frame %.0f, inliers/frame %.0f\n",
                 s.keyFrames, s.mapPoints, s.meanMatches, s.meanInliers);
   os << buf;

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <shared_mutex>
 
+#include "geometry/rolling_shutter.hpp"
 #include "slam/local_mapping.hpp"
 #include "slam/tracking/frame_pose.hpp"
 #include "util/error.hpp"
@@ -99,6 +100,19 @@ Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double tim
   bool monoInit = !rig_.rgbd && state_.tracking == TrackingState::NotInitialized;
   OrbExtractor& ex = monoInit ? initExtractor_ : extractor_;
   OrbFeatures f = ex.extract(image, rig_.camera);
+  // A rolling shutter (Camera.readoutTime): the keypoints are moved to where a global shutter at
+  // the frame's time would have seen them, at the angular rate of the last two real frames (for a
+  // synthesized frame too: its rows are exposed as the real images' it is made from). Nothing
+  // without a rate (the first frames, after a loss).
+  const RollingShutter shutter{settings_.readoutTime};
+  if (shutter.active()) {
+    keyRows_.resize(f.keypoints.size());
+    for (std::size_t i = 0; i < keyRows_.size(); ++i) keyRows_[i] = f.keypoints[i].pt.y;
+    uncorrectedKeysUn_ = f.keypointsUn;
+    imageRows_ = image.rows;
+    if (state_.angularRate && state_.tracking == TrackingState::Ok)
+      correctRollingShutter(f.keypointsUn, keyRows_, image.rows, rig_.camera, shutter, *state_.angularRate);
+  }
   extractMs = msSince(t0);
   return Frame(nextFrameId_++, timestamp, synthetic, std::move(f), rig_.rgbd ? depth : cv::Mat(),
                monoInit ? &initScale_ : &scale_, &rig_);
@@ -124,12 +138,58 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
     } else {
       lose(r);
     }
+    if (!synthetic) updateAngularRate();
     state_.last = current_;
     if (!synthetic) state_.lastReal = current_;
   }
   r.state = state_.tracking;
   r.trackMs = msSince(t0);
   return r;
+}
+
+void Tracking::refineRollingShutter(FrameResult& r, const MapReadLock& lock) {
+  const RollingShutter shutter{settings_.readoutTime};
+  // the rate over the interval from the oldest remembered real frame (two back) to this one: a pose
+  // error enters it divided by two intervals, not one (over one interval the correction fed back
+  // into the next pose grows at a 25 ms readout at 30 Hz: docs/how-it-works.md "Rolling shutter")
+  if (!shutter.active() || !current_.T_cw || state_.realRotations.empty() ||
+      uncorrectedKeysUn_.size() != current_.keysUn.size())
+    return;
+  const auto& [t0, R0] = state_.realRotations.front();
+  const double dt = current_.timestamp - t0;
+  if (!(dt > 0)) return;
+  const int inliers0 = r.inliers;
+  for (int pass = 0; pass < 2; ++pass) {
+    const Eigen::Vector3d omega = logSO3(current_.T_cw->R * R0.transpose()) / dt;
+    const std::vector<cv::KeyPoint> keptKeys = current_.keysUn;
+    const std::vector<float> keptRight = current_.uRight;
+    const std::vector<char> keptOutlier = current_.outlier;
+    const SE3 keptPose = *current_.T_cw;
+    current_.keysUn = uncorrectedKeysUn_;
+    correctRollingShutter(current_.keysUn, keyRows_, imageRows_, rig_.camera, shutter, omega);
+    for (int i = 0; i < current_.size(); ++i)
+      if (current_.depth[i] > 0) current_.uRight[i] = current_.keysUn[i].pt.x - static_cast<float>(rig_.bf) / current_.depth[i];
+    const int inliers = optimizeFramePose(current_, lock);
+    if (inliers < 0.9 * inliers0) {  // the correction did not hold: back to the pose before it
+      current_.keysUn = keptKeys;
+      current_.uRight = keptRight;
+      current_.outlier = keptOutlier;
+      current_.T_cw = keptPose;
+      break;
+    }
+    r.inliers = inliers;
+  }
+  current_.grid.build(current_.keysUn, rig_.bounds);
+}
+
+void Tracking::updateAngularRate() {
+  std::vector<std::pair<double, Eigen::Matrix3d>>& h = state_.realRotations;
+  if (state_.tracking != TrackingState::Ok || !current_.T_cw || !state_.lastReal.T_cw) h.clear();
+  if (current_.T_cw && state_.tracking == TrackingState::Ok) h.emplace_back(current_.timestamp, current_.T_cw->R);
+  if (h.size() > 2) h.erase(h.begin());
+  state_.angularRate.reset();
+  if (h.size() == 2 && h[1].first > h[0].first)
+    state_.angularRate = logSO3(h[1].second * h[0].second.transpose()) / (h[1].first - h[0].first);
 }
 
 void Tracking::followMapCorrections() {
@@ -204,6 +264,7 @@ bool Tracking::locate(FrameResult& r) {
     const bool afterRelocalization =
         state_.clock < state_.lastRelocClock + static_cast<std::uint64_t>(maxFrames_);
     ok = localMapTracker_.track(current_, state_.referenceKF, justRelocalized, afterRelocalization, r, lock);
+    if (ok) refineRollingShutter(r, lock);
     state_.matchesInliers = r.inliers;
   }
   return ok;
@@ -341,6 +402,8 @@ void Tracking::reset(bool archive) {
   ++resets_;
   state_.tracking = TrackingState::NotInitialized;
   state_.velocity.reset();
+  state_.angularRate.reset();
+  state_.realRotations.clear();
   state_.referenceKF = state_.lastKeyFrame = nullptr;
   localMapTracker_.reset();
   initializer_.reset();

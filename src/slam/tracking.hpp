@@ -142,6 +142,11 @@ class Tracking {
   // Carries the poses kept between frames through the map's corrections since the last frame
   // (loop closing, Map::correctionSince).
   void followMapCorrections();
+  void updateAngularRate();
+  // Rolling shutter, after the current frame's pose is found: its keypoints corrected again at the
+  // rotation rate from the last real frame to it, the pose optimized again (twice at most); kept
+  // unless the inliers fall below 90 % of the first pose's.
+  void refineRollingShutter(FrameResult& r, const MapReadLock& lock);  // after a real frame: state_.angularRate from it and the last real frame
 
   Settings settings_;
   TrackingOptions options_;
@@ -162,6 +167,10 @@ class Tracking {
 
   BetweenFrames state_;  // carried from frame to frame; snapshot() copies it, restore() assigns it
   Frame current_;        // the frame being tracked
+  // Rolling shutter: the current frame's undistorted keypoints before the correction and their sensor rows
+  std::vector<cv::KeyPoint> uncorrectedKeysUn_;
+  std::vector<float> keyRows_;
+  int imageRows_ = 0;
   std::uint64_t nextFrameId_ = 0;
   std::vector<RelativePose> relative_;
   std::uint64_t resets_ = 0, archived_ = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -35,19 +36,36 @@ std::vector<Eigen::Vector3d> clipNear(const std::array<Eigen::Vector3d, 4>& in) 
 }  // namespace
 
 void Renderer::render(const SE3& T_wc, const PinholeCamera& cam, cv::Mat* colour, cv::Mat* depth) const {
+  renderRows(std::vector<SE3>{T_wc}, cam, colour, depth);
+}
+
+void Renderer::render(const std::vector<SE3>& rowPoses, const PinholeCamera& cam, cv::Mat* colour, cv::Mat* depth) const {
+  if (rowPoses.size() != 1 && rowPoses.size() != static_cast<std::size_t>(cam.height))
+    throw std::invalid_argument("Renderer::render: one pose, or one per image row");
+  renderRows(rowPoses, cam, colour, depth);
+}
+
+void Renderer::renderRows(const std::vector<SE3>& rowPoses, const PinholeCamera& cam, cv::Mat* colour,
+                          cv::Mat* depth) const {
   const Scene& scene = *scene_;
   const int W = cam.width, H = cam.height;
   if (colour) colour->create(H, W, CV_32FC3);
   if (depth) depth->create(H, W, CV_32F);
   const int ntx = (W + kTile - 1) / kTile, nty = (H + kTile - 1) / kTile;
+  auto poseOfRow = [&](int y) -> const SE3& { return rowPoses.size() == 1 ? rowPoses[0] : rowPoses[y]; };
 
-  const Eigen::Matrix3d& R = T_wc.R;
-  const Eigen::Vector3d& o = T_wc.t;
-  const Eigen::Matrix3d Rt = R.transpose();
-
-  // bin the quads that can be seen into tiles
+  // bin the quads that can be seen into tiles: with a pose per row (a rolling shutter), the union
+  // of the bins from the first, middle and last rows' poses, one tile wider on every side
   std::vector<std::vector<int>> tiles(static_cast<std::size_t>(ntx) * nty);
+  const bool perRow = rowPoses.size() > 1;
+  const int margin = perRow ? 1 : 0;
+  std::vector<int> binRows = perRow ? std::vector<int>{0, H / 2, H - 1} : std::vector<int>{0};
   for (std::size_t qi = 0; qi < scene.quads.size(); ++qi) {
+   for (int by = 0; by < static_cast<int>(binRows.size()); ++by) {
+    const SE3& T_wc = poseOfRow(binRows[by]);
+    const Eigen::Matrix3d& R = T_wc.R;
+    const Eigen::Vector3d& o = T_wc.t;
+    const Eigen::Matrix3d Rt = R.transpose();
     const Quad& q = scene.quads[qi];
     if ((o[q.axis] - q.plane) * q.facing <= 0) continue;  // camera behind the visible side
     auto cw = q.corners();
@@ -64,16 +82,19 @@ void Renderer::render(const SE3& T_wc, const PinholeCamera& cam, cv::Mat* colour
       vmax = std::max(vmax, v);
     }
     if (umax < -1 || vmax < -1 || umin > W || vmin > H) continue;
-    int tx0 = std::max(0, static_cast<int>(std::floor((umin - 1) / kTile)));
-    int tx1 = std::min(ntx - 1, static_cast<int>(std::floor((umax + 1) / kTile)));
-    int ty0 = std::max(0, static_cast<int>(std::floor((vmin - 1) / kTile)));
-    int ty1 = std::min(nty - 1, static_cast<int>(std::floor((vmax + 1) / kTile)));
+    int tx0 = std::max(0, static_cast<int>(std::floor((umin - 1) / kTile)) - margin);
+    int tx1 = std::min(ntx - 1, static_cast<int>(std::floor((umax + 1) / kTile)) + margin);
+    int ty0 = std::max(0, static_cast<int>(std::floor((vmin - 1) / kTile)) - margin);
+    int ty1 = std::min(nty - 1, static_cast<int>(std::floor((vmax + 1) / kTile)) + margin);
     for (int ty = ty0; ty <= ty1; ++ty)
-      for (int tx = tx0; tx <= tx1; ++tx) tiles[static_cast<std::size_t>(ty) * ntx + tx].push_back(static_cast<int>(qi));
+      for (int tx = tx0; tx <= tx1; ++tx) {
+        std::vector<int>& bin = tiles[static_cast<std::size_t>(ty) * ntx + tx];
+        if (bin.empty() || bin.back() != static_cast<int>(qi)) bin.push_back(static_cast<int>(qi));
+      }
+   }
   }
 
   const double f = 0.5 * (cam.fx + cam.fy);
-  const Eigen::Vector3d rx = R.col(0) / cam.fx, ry = R.col(1) / cam.fy, rz = R.col(2);
 
   tbb::parallel_for(tbb::blocked_range<int>(0, nty), [&](const tbb::blocked_range<int>& range) {
     for (int ty = range.begin(); ty != range.end(); ++ty) {
@@ -82,6 +103,10 @@ void Renderer::render(const SE3& T_wc, const PinholeCamera& cam, cv::Mat* colour
         const std::vector<int>& cand = tiles[static_cast<std::size_t>(ty) * ntx + tx];
         const int x0 = tx * kTile, x1 = std::min(W, x0 + kTile);
         for (int y = y0; y < y1; ++y) {
+          const SE3& T_wc = poseOfRow(y);
+          const Eigen::Matrix3d& R = T_wc.R;
+          const Eigen::Vector3d& o = T_wc.t;
+          const Eigen::Vector3d rx = R.col(0) / cam.fx, ry = R.col(1) / cam.fy, rz = R.col(2);
           cv::Vec3f* crow = colour ? colour->ptr<cv::Vec3f>(y) : nullptr;
           float* drow = depth ? depth->ptr<float>(y) : nullptr;
           const Eigen::Vector3d rowDir = rz + (y - cam.cy) * ry;

@@ -5,6 +5,8 @@
 // screen bounding rectangle is binned into 16x16-pixel tiles, so a pixel tests only the quads that
 // can cover it. Rows of tiles run in parallel (TBB). Textures are sampled trilinearly with the mip
 // level chosen from the pixel footprint z * texelsPerMetre / (f * max(|cos incidence|, 0.2)).
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 #include "geometry/pinhole_camera.hpp"
@@ -27,6 +29,8 @@ class Renderer {
   // Renders from the camera pose T_wc (camera to world; camera x right, y down, z forward).
   // colour (optional): CV_32FC3, BGR in 0..255 (not clamped); depth (optional): CV_32F metres.
   void render(const SE3& T_wc, const PinholeCamera& camera, cv::Mat* colour, cv::Mat* depth) const;
+  // A rolling shutter: row y seen from rowPoses[y] (one pose per image row; one pose: as above).
+  void render(const std::vector<SE3>& rowPoses, const PinholeCamera& camera, cv::Mat* colour, cv::Mat* depth) const;
 
   // Convenience: 8-bit colour, grey and depth.
   RenderedImage renderImage(const SE3& T_wc, const PinholeCamera& camera) const;
@@ -34,6 +38,7 @@ class Renderer {
   const Scene& scene() const { return *scene_; }
 
  private:
+  void renderRows(const std::vector<SE3>& rowPoses, const PinholeCamera& camera, cv::Mat* colour, cv::Mat* depth) const;
   const Scene* scene_;
 };
 

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/rolling_shutter.hpp"
 #include "synth/random.hpp"
 #include "util/error.hpp"
 
@@ -266,6 +267,9 @@ Scenario::Scenario(ScenarioKind kind, const ScenarioOptions& options) : kind_(ki
   if (o.rate == 0)
     o.rate = kind == ScenarioKind::SlowPan ? 0.008 : street ? 0.15 : kind == ScenarioKind::Rpy ? 0.105 : 0.10;
   fps_ = street ? 10.0 : 30.0;
+  requireOption(std::isfinite(o.readoutTime) && o.readoutTime >= 0 && o.readoutTime <= 1.0 / fps_, "--readout-time",
+                "must be in 0 .. one frame interval (" + std::to_string(1.0 / fps_) + " s), got " +
+                    std::to_string(o.readoutTime));
   camera_.width = o.width;
   camera_.height = o.height;
   camera_.fx = camera_.fy = street ? 0.57 * o.width : 525.0 * o.width / 640.0;
@@ -357,20 +361,30 @@ RenderedImage Scenario::renderFrame(int i) const {
   Renderer renderer(*scene_);
   const int S = options_.blurSamples;
   cv::Mat colour, depth;
+  // the camera at frame position s; with a rolling shutter, one pose per row (row y exposed
+  // readoutTime * (y - middle) / rows after the frame's time; the depth too)
+  std::vector<SE3> rowPoses;
+  auto render = [&](double s, cv::Mat* c, cv::Mat* d) {
+    if (options_.readoutTime <= 0) return renderer.render(poseAt(s), camera_, c, d);
+    const RollingShutter shutter{options_.readoutTime};
+    rowPoses.resize(static_cast<std::size_t>(camera_.height));
+    for (int y = 0; y < camera_.height; ++y) rowPoses[y] = poseAt(s + shutter.rowTime(y, camera_.height) * fps_);
+    renderer.render(rowPoses, camera_, c, d);
+  };
   if (S <= 1 || options_.exposure <= 0) {
-    renderer.render(poseAt(i), camera_, &colour, &depth);
+    render(i, &colour, &depth);
   } else {
     // sub-frames spread evenly over the exposure interval centred on the frame time
     cv::Mat sub, subDepth;
     for (int j = 0; j < S; ++j) {
       double s = i + options_.exposure * ((j + 0.5) / S - 0.5);
       bool centre = (S % 2 == 1) && j == S / 2;
-      renderer.render(poseAt(s), camera_, &sub, centre ? &depth : nullptr);
+      render(s, &sub, centre ? &depth : nullptr);
       if (j == 0) colour = sub.clone();
       else colour += sub;
     }
     colour *= 1.0 / S;
-    if (depth.empty()) renderer.render(poseAt(i), camera_, nullptr, &depth);
+    if (depth.empty()) render(i, nullptr, &depth);
   }
   if (options_.noiseSigma > 0) addImageNoise(colour, options_.noiseSigma, options_.seed, i);
   if (options_.depthNoise > 0) addDepthNoise(depth, options_.depthNoise, options_.seed, i);

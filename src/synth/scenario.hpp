@@ -62,6 +62,9 @@ struct ScenarioOptions {
   double noiseSigma = 0.0;     // Gaussian image noise, grey levels (same value on B, G, R)
   int blurSamples = 1;         // motion blur: average of this many renders over the exposure
   double exposure = 0.5;       // exposure interval in frame intervals (centred on the frame time)
+  // A rolling shutter: seconds from the first row's exposure to the last's (0..1/fps), the middle
+  // row at the frame's time (geometry/rolling_shutter.hpp); colour and depth alike. 0: global shutter.
+  double readoutTime = 0.0;
   double start = 0.0;          // script position of frame 0 (frames into the script): skips its beginning
   // spin only: sustained bursts (see above); 0 keeps spin's scripted bursts
   int burstFrames = 0;

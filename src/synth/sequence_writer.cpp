@@ -81,6 +81,8 @@ std::string settingsYaml(const Scenario& sc, SequenceLayout layout) {
   o << "Camera.fps: " << sc.fps() << ".0\n";
   o << "Camera.bf: " << bf << "\n";
   o << "Camera.RGB: 1\n";
+  if (sc.options().readoutTime > 0)  // rendered with a rolling shutter: tracking corrects for it (run --readout-time 0: not)
+    o << "Camera.readoutTime: " << sc.options().readoutTime << "\n";
   o << "ThDepth: " << (tum ? "40.0" : "35.0") << "\n";
   if (tum) o << "DepthMapFactor: 5000.0\n";
   o << "ORBextractor.nFeatures: " << features << "\n";

@@ -196,3 +196,48 @@ TEST(Sim3Ransac, FixedScaleFindsTheRigidTransformAndTooFewInliersFindNothing) {
   EXPECT_FALSE(estimateSim3Ransac(sim3Matches(rigid, 15, 0, rng), sim3Camera(), {}).found);
   EXPECT_FALSE(estimateSim3Ransac({}, sim3Camera(), {}).found);
 }
+
+#include "geometry/rolling_shutter.hpp"
+
+TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesThem) {
+  // A camera turning at omega with a 30 ms readout: each point is seen in the row whose exposure
+  // time puts it there (found by fixed-point iteration). Corrected, every keypoint lies where the
+  // camera at the frame's time (the middle row's) projects the point.
+  PinholeCamera cam;
+  cam.fx = cam.fy = 500;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  cam.width = 640;
+  cam.height = 480;
+  const RollingShutter shutter{0.03};
+  EXPECT_DOUBLE_EQ(shutter.rowTime(239.5, 480), 0.0);
+  EXPECT_NEAR(shutter.rowTime(0, 480), -0.015, 1e-4);
+  EXPECT_NEAR(shutter.rowTime(479, 480), 0.015, 1e-4);
+  const Eigen::Vector3d omega(0.4, 2.5, -0.6);  // rad/s, R_cur_prev per second
+  std::vector<cv::KeyPoint> keys, truth;
+  std::vector<float> rows;
+  double largestShift = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d X((i % 20 - 9.5) * 0.18, (i / 20 - 4.5) * 0.17, 2.0 + 0.015 * i);
+    Eigen::Vector2d p = cam.project(X);
+    for (int it = 0; it < 30; ++it) p = cam.project(expSO3(shutter.rowTime(p.y(), 480) * omega) * X);
+    keys.emplace_back(cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())), 8.0f);
+    rows.push_back(static_cast<float>(p.y()));
+    const Eigen::Vector2d g = cam.project(X);
+    truth.emplace_back(cv::Point2f(static_cast<float>(g.x()), static_cast<float>(g.y())), 8.0f);
+    largestShift = std::max(largestShift, (p - g).norm());
+  }
+  EXPECT_GT(largestShift, 10.0);  // the uncorrected keypoints are far off at the top and bottom
+  std::vector<cv::KeyPoint> corrected = keys;
+  correctRollingShutter(corrected, rows, 480, cam, shutter, omega);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    EXPECT_NEAR(corrected[i].pt.x, truth[i].pt.x, 0.01) << i;
+    EXPECT_NEAR(corrected[i].pt.y, truth[i].pt.y, 0.01) << i;
+  }
+  // a global shutter, or a camera that does not turn: nothing moves
+  for (const auto& [s, w] : {std::pair{RollingShutter{0.0}, omega}, std::pair{shutter, Eigen::Vector3d::Zero().eval()}}) {
+    std::vector<cv::KeyPoint> same = keys;
+    correctRollingShutter(same, rows, 480, cam, s, w);
+    for (std::size_t i = 0; i < keys.size(); ++i) EXPECT_EQ(same[i].pt, keys[i].pt);
+  }
+}

@@ -54,6 +54,7 @@ TEST(Settings, DefaultsAndInterpolationKeys) {
   Settings s = loadSettings(t / "s.yaml");
   EXPECT_EQ(s.camera.width, 0);
   EXPECT_DOUBLE_EQ(s.fps, 30.0);
+  EXPECT_DOUBLE_EQ(s.readoutTime, 0.0);  // unset: a global shutter
   EXPECT_DOUBLE_EQ(s.interpolation.beta, 0.05);
   EXPECT_EQ(s.interpolation.maxFrames, 3);
   EXPECT_FALSE(s.interpolation.allowKeyframes);
@@ -104,8 +105,10 @@ TEST(Settings, WriteThenLoadRoundTrip) {
   s.bf = 40;
   s.hasDepthMapFactor = true;
   s.interpolation.interpolator = "flow";
+  s.readoutTime = 0.021;
   writeSettings(t / "w.yaml", s, "a comment");
   Settings r = loadSettings(t / "w.yaml");
+  EXPECT_DOUBLE_EQ(r.readoutTime, 0.021);
   EXPECT_DOUBLE_EQ(r.camera.cx, 319.5);
   EXPECT_EQ(r.camera.height, 480);
   EXPECT_DOUBLE_EQ(r.bf, 40);
@@ -133,6 +136,9 @@ TEST(Settings, BadValuesNameFileAndKey) {
   EXPECT_NE(bad("Interpolation.policy: \"fast\"\n").find("not one of"), std::string::npos);
   EXPECT_NE(bad("Interpolation.beta: 5.0\n").find("Interpolation.beta"), std::string::npos);
   EXPECT_NE(bad("Camera.RGB: 2\n").find("Camera.RGB"), std::string::npos);
+  // a rolling shutter's readout lasts at most one frame interval (Camera.fps 30 by default)
+  EXPECT_NE(bad("Camera.readoutTime: 0.05\n").find("Camera.readoutTime"), std::string::npos);
+  EXPECT_NE(bad("Camera.readoutTime: -0.01\n").find("out of range"), std::string::npos);
   writeText(t / "m.yaml", "%YAML:1.0\nCamera.fx: 500.0\n");
   EXPECT_NE(errorOf([&] { loadSettings(t / "m.yaml"); }).find("Camera.fy: missing"), std::string::npos);
   writeText(t / "y.yaml", "%YAML:1.0\nCamera.fx: [1, 2\n");

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/rolling_shutter.hpp"
 #include "io/trajectory.hpp"
 #include "synth/planar_motion.hpp"
 #include "synth/renderer.hpp"
@@ -159,6 +160,47 @@ TEST(SynthRender, DepthIsExact) {
       EXPECT_GT(consistent, visible / 2) << "frame " << frame;
     }
   }
+}
+
+// --readout-time: every row is seen from the camera's pose at its own exposure time, colour and
+// depth alike; the middle row as a global shutter sees it; and the settings written beside the
+// frames name the readout.
+TEST(SynthRender, RollingShutterRowsAreSeenFromTheirOwnExposureTime) {
+  ScenarioOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.readoutTime = 0.03;
+  o.frames = 60;
+  const Scenario rs(ScenarioKind::Spin, o);
+  o.readoutTime = 0;
+  const Scenario gs(ScenarioKind::Spin, o);
+  const RollingShutter shutter{0.03};
+  Renderer renderer(rs.scene());
+  int framesThatDiffer = 0;
+  for (int frame : {10, 45}) {
+    const RenderedImage img = rs.renderFrame(frame);
+    const RenderedImage global = gs.renderFrame(frame);
+    bool differs = false;
+    for (int y : {0, 31, 60, 95, 119}) {
+      cv::Mat colour, depth;
+      renderer.render(rs.poseAt(frame + shutter.rowTime(y, 120) * rs.fps()), rs.camera(), &colour, &depth);
+      const RenderedImage row = toRenderedImage(colour, depth);
+      EXPECT_EQ(cv::norm(img.colour.row(y), row.colour.row(y), cv::NORM_INF), 0.0) << frame << " row " << y;
+      EXPECT_EQ(cv::norm(img.depth.row(y), row.depth.row(y), cv::NORM_INF), 0.0) << frame << " row " << y;
+      differs = differs || cv::norm(img.colour.row(y), global.colour.row(y), cv::NORM_INF) > 0;
+    }
+    framesThatDiffer += differs;
+  }
+  EXPECT_GE(framesThatDiffer, 1);  // the camera turns: the rolling shutter shows
+  test::TempDir t("synth_rs");
+  ScenarioOptions w = o;
+  w.frames = 3;
+  w.readoutTime = 0.02;
+  writeSequence(Scenario(ScenarioKind::Spin, w), t / "seq", SequenceLayout::Tum);
+  EXPECT_NE(test::readText(t / "seq" / "settings.yaml").find("Camera.readoutTime: 0.02"), std::string::npos);
+  ScenarioOptions bad = o;
+  bad.readoutTime = 0.05;  // longer than a 30 Hz frame interval
+  EXPECT_NE(test::errorOf([&] { Scenario(ScenarioKind::Spin, bad); }).find("--readout-time"), std::string::npos);
 }
 
 // A point visible in two nearby frames has a similar colour in both (ground-truth reprojection).

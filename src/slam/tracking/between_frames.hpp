@@ -7,6 +7,8 @@
 // (allowReset, deferRealKeyFrame), and the monocular initializer's reference frame.
 #include <cstdint>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "map/frame.hpp"
 #include "slam/tracking/frame_result.hpp"
@@ -18,6 +20,11 @@ struct BetweenFrames {
   Frame last;      // the last frame (real or synthesized)
   Frame lastReal;  // the last real frame (last may be a synthesized frame after it)
   std::optional<SE3> velocity;       // the motion model, T_cur_last (per tracked step)
+  // Rolling shutter: the last two tracked real frames' times and rotations R_cw (oldest first;
+  // emptied when tracking is lost), and the angular rate between them (rad/s, camera frame: the
+  // rotation vector of R_cur_prev per second) with which the next frames are corrected first
+  std::vector<std::pair<double, Eigen::Matrix3d>> realRotations;
+  std::optional<Eigen::Vector3d> angularRate;
   std::optional<SE3> lastKnownPose;  // T_cw of the last tracked frame (RGB-D re-initializes there)
   KeyFrame* referenceKF = nullptr;
   KeyFrame* lastKeyFrame = nullptr;
