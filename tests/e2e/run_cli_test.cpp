@@ -773,3 +773,44 @@ TEST(RunInterruptDuringSetup, SigtermEndsARunThatHasNotReachedItsFirstFrame) {
   EXPECT_EQ(WTERMSIG(status), SIGTERM);
   for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
 }
+
+TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter) {
+  // A handheld roll / pitch / yaw render (about 1 rad/s) with a 25 ms rolling-shutter readout: its
+  // settings name the readout, the run corrects for it (the summary and stats.json say so) and
+  // tracks closer to the truth than the same run told the shutter is global (--readout-time 0).
+  // Measured at seeds 1 / 2: 0.024 / 0.029 m against 0.033 / 0.040 m (a global-shutter render of the
+  // same path: 0.009 m); from two intervals of rate the correction holds at this readout, from one
+  // it fed back into the poses and lost the map (docs/how-it-works.md "Rolling shutter").
+  TempDir dir;
+  const fs::path seq = dir.path() / "rs";
+  auto s = runCli("synth rpy --out '" + seq.string() + "' --frames 90 --size 320x240 --readout-time 0.025 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  double ate[2] = {0, 0};
+  for (int corrected : {1, 0}) {
+    const fs::path out = dir.path() / ("run" + std::to_string(corrected));
+    auto r = runCli("run --dataset '" + seq.string() + "' --out '" + out.string() +
+                    "' --interp off --sequential --quiet" + (corrected ? "" : " --readout-time 0"));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find("rolling shutter corrected (readout 25 ms)") != std::string::npos, corrected == 1)
+        << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_DOUBLE_EQ(j["readout_time"].get<double>(), corrected ? 0.025 : 0.0);
+    EXPECT_EQ(j["tracked"], 90);
+    auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
+                    "' --json");
+    ASSERT_EQ(e.exitCode, 0) << e.output;
+    ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
+  }
+  EXPECT_LT(ate[1], 0.85 * ate[0]) << "corrected " << ate[1] << " m, uncorrected " << ate[0] << " m";
+  // a readout longer than a frame interval, or not a number: one error line, exit 2
+  for (const std::string& bad : {std::string("0.05"), std::string("fast")}) {
+    TempDir t;
+    auto r = runCli("run --dataset '" + seq.string() + "' --out '" + (t / "out").string() +
+                    "' --quiet --readout-time " + bad);
+    expectOneLineError(r, "--readout-time", bad);
+    EXPECT_FALSE(fs::exists(t / "out"));
+  }
+  TempDir t;
+  expectOneLineError(runCli("synth rpy --out '" + (t / "x").string() + "' --frames 3 --readout-time 0.2 --quiet"),
+                     "--readout-time");
+}

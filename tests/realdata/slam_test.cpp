@@ -231,3 +231,27 @@ TEST(RealDataSlam, TumRpyMonocularRotationPairMismatchesDoNotCollapseTheMap) {
   EXPECT_GE(stats["tracked"].get<int>(), 325);
   EXPECT_LT(j["rmse"].get<double>(), 0.038);  // kept: 0.044 m
 }
+
+TEST(RealDataSlam, TumRpyRgbdRollingShutterCorrectionHalvesTheError) {
+  // tum-fr1-rpy-a turns at about 1 rad/s (median); its Kinect v1 colour camera has a rolling
+  // shutter. Corrected for a 20 ms readout (--readout-time 0.02), RGB-D off tracks at 0.011 m
+  // against 0.026 m uncorrected (ORB-SLAM2: 0.027 m); adaptive 0.012 against 0.023 m.
+  fs::path d = test::sharedDataDir() / "tum-fr1-rpy-a";
+  if (!fs::exists(d)) GTEST_SKIP() << "no " << d << " (realdata tests need ../shared/data)";
+  test::TempDir dir;
+  double ate[2] = {0, 0};
+  for (int corrected : {0, 1}) {
+    const fs::path out = dir.path() / std::to_string(corrected);
+    auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                          "' --out '" + out.string() + "' --interp off --sequential --quiet --readout-time " +
+                          (corrected ? "0.02" : "0"));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
+                          "' --json");
+    ASSERT_EQ(e.exitCode, 0) << e.output;
+    ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
+  }
+  std::printf("tum-fr1-rpy-a RGB-D off: ATE %.4f m corrected for a 20 ms readout, %.4f m uncorrected\n", ate[1], ate[0]);
+  EXPECT_LT(ate[1], 0.6 * ate[0]);
+  EXPECT_LT(ate[1], 0.8 * 0.027);  // ORB-SLAM2's 0.027 m (../shared/data/README.md)
+}
