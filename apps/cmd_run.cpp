@@ -83,10 +83,11 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                   "shipped one)");
   app->add_flag("--no-loop", o->noLoop,
                 "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
-  auto readout = std::make_shared<double>(0);
+  auto readout = std::make_shared<std::string>();
   app->add_option("--readout-time", *readout,
                   "Rolling shutter readout, seconds from the first row to the last (0: a global shutter; default: "
-                  "the settings' Camera.readoutTime, else 0); tracking corrects keypoints for it, e.g. 0.02 for a Kinect v1");
+                  "the settings' Camera.readoutTime, else 0), or auto: estimated while tracking from the settings' "
+                  "value; tracking corrects keypoints for it, e.g. 0.02 for a Kinect v1");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, interpScale, allowKf, synthWeight, fitInterval, retrackOnset, readout, app] {
@@ -107,7 +108,22 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                     if (app->count("--max-interp")) o->maxInterpolated = *maxInterp;
                     if (app->count("--interp-scale")) o->interpolationScale = *interpScale;
                     if (app->count("--synthesized-weight")) o->synthesizedWeight = *synthWeight;
-                    if (app->count("--readout-time")) o->readoutTime = *readout;
+                    if (app->count("--readout-time")) {
+                      if (*readout == "auto") {
+                        o->readoutAuto = true;
+                      } else {
+                        std::size_t used = 0;
+                        double v = 0;
+                        try {
+                          v = std::stod(*readout, &used);
+                        } catch (const std::exception&) {
+                          used = 0;
+                        }
+                        if (used == 0 || used != readout->size())
+                          throw Error("--readout-time: '" + *readout + "' is not a number of seconds or auto");
+                        o->readoutTime = v;
+                      }
+                    }
                     o->allowKeyframes = yesNo("--allow-keyframes", *allowKf);
                     o->fitInterval = yesNo("--fit-interval", *fitInterval).value_or(false);
                     o->retrackOnset = yesNo("--retrack-onset", *retrackOnset);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Dense>
 #include <opencv2/core/types.hpp>
 
 #include "geometry/pinhole_camera.hpp"
@@ -28,5 +29,35 @@ struct RollingShutter {
 // distorted keypoint's y), same size; imageRows: the image height.
 void correctRollingShutter(std::vector<cv::KeyPoint>& keysUn, const std::vector<float>& rows, int imageRows,
                            const PinholeCamera& camera, const RollingShutter& shutter, const Eigen::Vector3d& omega);
+
+// Estimates a rolling shutter's readout time from tracked frames, without ground truth (`run
+// --readout-time auto`). Per frame, the reprojection residuals of its inliers (observed corrected
+// keypoint minus the projection at the optimized pose) are linearized in the frame's pose (6) and
+// the readout (1); the pose is eliminated (Schur complement), and the readout's normal equation
+// is summed over frames: the Gauss-Newton step for the readout that fits every frame's residuals
+// best once each frame's pose has moved with it. A yaw or roll rate shears the image, which no
+// pose can; that is what makes it observable.
+class ReadoutEstimator {
+ public:
+  struct Observation {
+    Eigen::Vector3d Xc;   // the map point in the camera frame at the optimized pose
+    Eigen::Vector2d uv;   // the keypoint as corrected with the current readout
+    double row = 0;       // its sensor row
+    double weight = 1;    // information (1 / sigma^2 of its octave)
+  };
+  // Adds one frame turning at omega (rad/s), its keypoints corrected with the readout estimated so
+  // far. Frames turning slower than minRate (rad/s) or with fewer than 20 observations add nothing.
+  void addFrame(const std::vector<Observation>& obs, const Eigen::Vector3d& omega, int imageRows,
+                const PinholeCamera& camera, double minRate = 0.2);
+  int frames() const { return frames_; }
+  // The readout the summed equations point to (the current one plus the step), clamped to
+  // [0, maxReadout] and to a step of at most maxStep; the current one without information.
+  double estimate(double current, double maxReadout, double maxStep) const;
+  void clear() { *this = ReadoutEstimator(); }
+
+ private:
+  double a_ = 0, b_ = 0;
+  int frames_ = 0;
+};
 
 }  // namespace interpslam

@@ -106,6 +106,7 @@ RunSummary runSequence(const RunOptions& o) {
     }
     settings.readoutTime = *o.readoutTime;
   }
+  settings.estimateReadout = o.readoutAuto;
   if (o.stride > 1) settings.fps = std::max(1.0, settings.fps / static_cast<double>(o.stride));
   // image size: the settings' when given, else the first image's
   {
@@ -182,6 +183,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
   s.readoutTime = settings.readoutTime;
+  s.readoutEstimated = settings.estimateReadout;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);
@@ -290,6 +292,7 @@ RunSummary runSequence(const RunOptions& o) {
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     s.depthScaleMedian = sorted[sorted.size() / 2];
   }
+  s.readoutTime = system.tracking().readoutTime();
   s.keyFrames = system.numKeyFrames();
   s.mapPoints = system.numMapPoints();
   s.discardedKeyFrames = system.tracking().discardedKeyFrames();
@@ -343,6 +346,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"seed", o.seed},
       {"stride", o.stride},
       {"readout_time", s.readoutTime},
+      {"readout_estimated", s.readoutEstimated},
       {"frames", s.frames},
       {"frames_planned", s.plannedFrames},
       {"interrupted", s.interruptedBy.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.interruptedBy)},
@@ -417,7 +421,10 @@ std::string formatRunSummary(const RunSummary& s) {
   std::snprintf(buf, sizeof buf, "frames %zu  tracked %zu (%.1f%%)  lost %zu  relocalized %zu  resets %zu\n", s.frames,
                 s.tracked, s.frames ? 100.0 * s.tracked / s.frames : 0.0, s.lost, s.relocalized, s.resets);
   os << "mode " << s.mode;
-  if (s.readoutTime > 0) os << ", rolling shutter corrected (readout " << s.readoutTime * 1000.0 << " ms)";
+  if (s.readoutTime > 0)
+    os << ", rolling shutter corrected (readout " << s.readoutTime * 1000.0 << " ms" << (s.readoutEstimated ? ", estimated" : "") << ")";
+  else if (s.readoutEstimated)
+    os << ", rolling shutter estimated: none (readout 0 ms)";
   os << "\n" << buf;
   std::snprintf(buf, sizeof buf, "map: %zu keyframes, %zu points;  matches/frame %.0f, inliers/frame %.0f\n",
                 s.keyFrames, s.mapPoints, s.meanMatches, s.meanInliers);

@@ -76,6 +76,7 @@ struct RunOptions {
   std::string vocabulary;
   // Rolling shutter readout in seconds (Settings::readoutTime; unset: the settings' Camera.readoutTime)
   std::optional<double> readoutTime;
+  bool readoutAuto = false;  // --readout-time auto: estimated while tracking (Settings::estimateReadout)
   // Loop closing off (also the settings' loopClosing: 0). Without a vocabulary no loop is detected.
   bool noLoop = false;
 };
@@ -105,7 +106,8 @@ struct RunSummary {
   std::string policy, interpolator;
   int interpolationScale = 1;  // the flow interpolator's FlowInterpolatorOptions::workScale
   double beta = 0;
-  double readoutTime = 0;  // the rolling shutter readout tracking corrected for (0: none)
+  double readoutTime = 0;  // the rolling shutter readout tracking corrected for at the end (0: none)
+  bool readoutEstimated = false;  // --readout-time auto
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   std::size_t onsetRetracked = 0;  // real frames tracked again at a turn's onset (SchedulerOptions::retrackOnset)
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again

@@ -86,6 +86,7 @@ Tracking::Tracking(const Settings& settings, bool rgbd, const TrackingOptions& o
       localMapTracker_(options_.localMap, rig_, scale_),
       keyFramePolicy_(options_.keyFrames, rig_, maxFrames_, map, mapper) {
   rig_.camera = settings.camera;
+  readoutTime_ = settings.readoutTime;
   rig_.bf = settings.bf;
   rig_.closeDepth = settings.closeDepthMetres();
   rig_.rgbd = rgbd;
@@ -104,13 +105,13 @@ Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double tim
   // the frame's time would have seen them, at the angular rate of the last two real frames (for a
   // synthesized frame too: its rows are exposed as the real images' it is made from). Nothing
   // without a rate (the first frames, after a loss).
-  const RollingShutter shutter{settings_.readoutTime};
-  if (shutter.active()) {
+  const RollingShutter shutter{readoutTime_};
+  if (shutter.active() || settings_.estimateReadout) {
     keyRows_.resize(f.keypoints.size());
     for (std::size_t i = 0; i < keyRows_.size(); ++i) keyRows_[i] = f.keypoints[i].pt.y;
     uncorrectedKeysUn_ = f.keypointsUn;
     imageRows_ = image.rows;
-    if (state_.angularRate && state_.tracking == TrackingState::Ok)
+    if (shutter.active() && state_.angularRate && state_.tracking == TrackingState::Ok)
       correctRollingShutter(f.keypointsUn, keyRows_, image.rows, rig_.camera, shutter, *state_.angularRate);
   }
   extractMs = msSince(t0);
@@ -148,7 +149,7 @@ FrameResult Tracking::track(const cv::Mat& image, const cv::Mat& depth, double t
 }
 
 void Tracking::refineRollingShutter(FrameResult& r, const MapReadLock& lock) {
-  const RollingShutter shutter{settings_.readoutTime};
+  const RollingShutter shutter{readoutTime_};
   // the rate over the interval from the oldest remembered real frame (two back) to this one: a pose
   // error enters it divided by two intervals, not one (over one interval the correction fed back
   // into the next pose grows at a 25 ms readout at 30 Hz: docs/how-it-works.md "Rolling shutter")
@@ -180,6 +181,29 @@ void Tracking::refineRollingShutter(FrameResult& r, const MapReadLock& lock) {
     r.inliers = inliers;
   }
   current_.grid.build(current_.keysUn, rig_.bounds);
+}
+
+void Tracking::feedReadoutEstimate(const MapReadLock&) {
+  if (!current_.T_cw || state_.realRotations.empty() || keyRows_.size() != current_.keysUn.size()) return;
+  const auto& [t0, R0] = state_.realRotations.front();
+  const double dt = current_.timestamp - t0;
+  if (!(dt > 0)) return;
+  const Eigen::Vector3d omega = logSO3(current_.T_cw->R * R0.transpose()) / dt;
+  std::vector<ReadoutEstimator::Observation> obs;
+  obs.reserve(current_.points.size());
+  for (int i = 0; i < current_.size(); ++i) {
+    const MapPoint* mp = current_.points[i];
+    if (!mp || current_.outlier[i] || mp->bad) continue;
+    const cv::KeyPoint& k = current_.keysUn[i];
+    obs.push_back({*current_.T_cw * mp->position, Eigen::Vector2d(k.pt.x, k.pt.y), keyRows_[i],
+                   current_.scale->invSigma2[k.octave]});
+  }
+  readoutEstimator_.addFrame(obs, omega, imageRows_, rig_.camera);
+  // every 10 frames that carry information, a step of at most 10 ms towards what they say
+  if (readoutEstimator_.frames() >= 10) {
+    readoutTime_ = readoutEstimator_.estimate(readoutTime_, 1.0 / settings_.fps, 0.01);
+    readoutEstimator_.clear();
+  }
 }
 
 void Tracking::updateAngularRate() {
@@ -265,6 +289,7 @@ bool Tracking::locate(FrameResult& r) {
         state_.clock < state_.lastRelocClock + static_cast<std::uint64_t>(maxFrames_);
     ok = localMapTracker_.track(current_, state_.referenceKF, justRelocalized, afterRelocalization, r, lock);
     if (ok) refineRollingShutter(r, lock);
+    if (ok && settings_.estimateReadout && !current_.synthetic) feedReadoutEstimate(lock);
     state_.matchesInliers = r.inliers;
   }
   return ok;

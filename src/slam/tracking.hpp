@@ -25,6 +25,7 @@
 #include <opencv2/core.hpp>
 
 #include "features/orb_extractor.hpp"
+#include "geometry/rolling_shutter.hpp"
 #include "io/settings.hpp"
 #include "map/frame.hpp"
 #include "map/map.hpp"
@@ -65,6 +66,8 @@ class Tracking {
   FrameResult track(const cv::Mat& image, const cv::Mat& depth, double timestamp, bool synthetic);
 
   TrackingState state() const { return state_.tracking; }
+  // The rolling shutter's readout corrected for now (Camera.readoutTime, or the estimate so far)
+  double readoutTime() const { return readoutTime_; }
   const CameraRig& rig() const { return rig_; }
   const ScaleInfo& scaleInfo() const { return scale_; }
   // The last frame's pose (if tracked) and the motion model's velocity T_cur_last (if any).
@@ -171,6 +174,9 @@ class Tracking {
   std::vector<cv::KeyPoint> uncorrectedKeysUn_;
   std::vector<float> keyRows_;
   int imageRows_ = 0;
+  double readoutTime_ = 0.0;  // the readout corrected for (settings, or the estimate so far)
+  ReadoutEstimator readoutEstimator_;
+  void feedReadoutEstimate(const MapReadLock& lock);  // a real frame's inliers, with estimateReadout
   std::uint64_t nextFrameId_ = 0;
   std::vector<RelativePose> relative_;
   std::uint64_t resets_ = 0, archived_ = 0;

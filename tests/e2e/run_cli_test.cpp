@@ -802,6 +802,28 @@ TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter
     ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
   }
   EXPECT_LT(ate[1], 0.85 * ate[0]) << "corrected " << ate[1] << " m, uncorrected " << ate[0] << " m";
+  {
+    // --readout-time auto from settings that say nothing of the shutter: the readout is estimated
+    // while tracking (measured 27.9 ms of the true 25) and the run tracks better than uncorrected
+    // (measured 0.025 m)
+    std::string yaml = readText(seq / "settings.yaml"), plain;
+    std::istringstream lines(yaml);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("Camera.readoutTime", 0) != 0) plain += line + "\n";
+    writeText(dir.path() / "global.yaml", plain);
+    const fs::path out = dir.path() / "auto";
+    auto r = runCli("run --dataset '" + seq.string() + "' --settings '" + (dir.path() / "global.yaml").string() +
+                    "' --out '" + out.string() + "' --interp off --sequential --quiet --readout-time auto");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find(" ms, estimated)"), std::string::npos) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_TRUE(j["readout_estimated"].get<bool>());
+    EXPECT_GT(j["readout_time"].get<double>(), 0.015);
+    EXPECT_LT(j["readout_time"].get<double>(), 0.035);
+    auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
+    ASSERT_EQ(e.exitCode, 0) << e.output;
+    EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.9 * ate[0]);
+  }
   // a readout longer than a frame interval, or not a number: one error line, exit 2
   for (const std::string& bad : {std::string("0.05"), std::string("fast")}) {
     TempDir t;

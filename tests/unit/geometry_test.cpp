@@ -241,3 +241,39 @@ TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesT
     for (std::size_t i = 0; i < keys.size(); ++i) EXPECT_EQ(same[i].pt, keys[i].pt);
   }
 }
+
+TEST(RollingShutter, TheReadoutIsEstimatedFromTheResidualsWithoutGroundTruth) {
+  // Frames of a camera turning at about 1.5 rad/s with a 20 ms readout, tracked as if its shutter
+  // were global (current readout 0, keypoints uncorrected) at the pose of the frame's time: the
+  // estimator's step from 0 lands near 20 ms. A global shutter gives about 0, and slow frames
+  // give nothing.
+  PinholeCamera cam;
+  cam.fx = cam.fy = 500;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  cam.width = 640;
+  cam.height = 480;
+  auto frameObservations = [&](const Eigen::Vector3d& omega, double readout, int seed) {
+    std::vector<ReadoutEstimator::Observation> obs;
+    const RollingShutter shutter{readout};
+    for (int i = 0; i < 300; ++i) {
+      const double a = std::sin(1.7 * i + seed), b = std::cos(2.3 * i + 0.5 * seed);
+      const Eigen::Vector3d X(1.6 * a, 1.2 * b, 2.0 + 1.5 * std::abs(std::sin(0.37 * i + seed)));
+      Eigen::Vector2d p = cam.project(X);
+      for (int it = 0; it < 30; ++it) p = cam.project(expSO3(shutter.rowTime(p.y(), 480) * omega) * X);
+      obs.push_back({X, p, p.y(), 1.0});
+    }
+    return obs;
+  };
+  for (const double truth : {0.02, 0.0}) {
+    ReadoutEstimator e;
+    for (int f = 0; f < 10; ++f)
+      e.addFrame(frameObservations(Eigen::Vector3d(0.3 * std::sin(f), 1.4, 0.4 * std::cos(f)), truth, f), Eigen::Vector3d(0.3 * std::sin(f), 1.4, 0.4 * std::cos(f)), 480, cam);
+    EXPECT_EQ(e.frames(), 10);
+    EXPECT_NEAR(e.estimate(0.0, 1.0 / 30, 0.05), truth, 0.002) << "readout " << truth;
+  }
+  ReadoutEstimator slow;
+  slow.addFrame(frameObservations(Eigen::Vector3d(0.05, 0.1, 0), 0.02, 1), Eigen::Vector3d(0.05, 0.1, 0), 480, cam);
+  EXPECT_EQ(slow.frames(), 0);
+  EXPECT_DOUBLE_EQ(slow.estimate(0.013, 1.0 / 30, 0.01), 0.013);  // nothing learned: the readout stays
+}
