@@ -230,6 +230,7 @@ void Tracking::followMapCorrections() {
   move(state_.last.T_cw);
   move(state_.lastReal.T_cw);
   move(state_.lastKnownPose);
+  for (auto& [t, R] : state_.realRotations) R = R * Sinv.R;  // a rotation R_cw becomes R_cw R_S^-1
   if (state_.velocity) state_.velocity->t *= S.scale;
 }
 
