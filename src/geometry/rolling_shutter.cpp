@@ -14,11 +14,10 @@ void correctRollingShutter(std::vector<cv::KeyPoint>& keysUn, const std::vector<
   for (std::size_t i = 0; i < n; ++i) {
     cv::Point2f& p = keysUn[i].pt;
     const double tau = shutter.rowTime(rows[i], imageRows);
-    const Eigen::Vector3d b((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy, 1.0);
-    const Eigen::Vector3d c = expSO3(-tau * omega) * b;
+    const Eigen::Vector3d c = expSO3(-tau * omega) * camera.unproject({p.x, p.y}, 1.0);
     if (c.z() <= 1e-6) continue;  // turned behind the camera: an absurd rate, keep the keypoint
-    p.x = static_cast<float>(camera.fx * c.x() / c.z() + camera.cx);
-    p.y = static_cast<float>(camera.fy * c.y() / c.z() + camera.cy);
+    const Eigen::Vector2d q = camera.project(c);
+    p = cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y()));
   }
 }
 
@@ -31,8 +30,7 @@ void ReadoutEstimator::addFrame(const std::vector<Observation>& obs, const Eigen
   for (const Observation& o : obs) {
     if (o.Xc.z() <= 1e-6) continue;
     const double iz = 1.0 / o.Xc.z();
-    const Eigen::Vector2d p(camera.fx * o.Xc.x() * iz + camera.cx, camera.fy * o.Xc.y() * iz + camera.cy);
-    const Eigen::Vector2d r = o.uv - p;
+    const Eigen::Vector2d r = o.uv - camera.project(o.Xc);
     // the projection's Jacobian in the camera frame, and in the pose (left perturbation:
     // Xc' = Xc + dtheta x Xc + dt)
     Eigen::Matrix<double, 2, 3> Jpi;
@@ -43,7 +41,7 @@ void ReadoutEstimator::addFrame(const std::vector<Observation>& obs, const Eigen
     J.block<2, 3>(0, 0) = Jpi * skew;  // -(d p / d theta) = Jpi [Xc]x, as the residual's sign
     J.block<2, 3>(0, 3) = -Jpi;
     // d uv / d readout: the bearing c of the corrected keypoint turns by -omega * (row offset / rows)
-    const Eigen::Vector3d c((o.uv.x() - camera.cx) / camera.fx, (o.uv.y() - camera.cy) / camera.fy, 1.0);
+    const Eigen::Vector3d c = camera.unproject(o.uv, 1.0);
     Eigen::Matrix<double, 2, 3> Jc;
     Jc << camera.fx, 0, -camera.fx * c.x(), 0, camera.fy, -camera.fy * c.y();
     const double rowFactor = (o.row - 0.5 * (imageRows - 1)) / imageRows;

@@ -39,9 +39,6 @@ struct Settings {
   // last, in 0 .. 1 / fps; 0 (unset): a global shutter. Tracking corrects keypoints for it
   // (geometry/rolling_shutter.hpp).
   double readoutTime = 0.0;
-  // Not a key: `run --readout-time auto` estimates the readout while tracking (from readoutTime,
-  // usually 0; geometry/rolling_shutter.hpp ReadoutEstimator)
-  bool estimateReadout = false;
   bool rgb = true;            // colour order of the images: 1 RGB, 0 BGR (ORB-SLAM2's Camera.RGB)
   double thDepth = 40.0;      // close/far threshold in baselines (ORB-SLAM2's ThDepth)
   double depthMapFactor = 5000.0;

@@ -106,7 +106,6 @@ RunSummary runSequence(const RunOptions& o) {
     }
     settings.readoutTime = *o.readoutTime;
   }
-  settings.estimateReadout = o.readoutAuto;
   if (o.stride > 1) settings.fps = std::max(1.0, settings.fps / static_cast<double>(o.stride));
   // image size: the settings' when given, else the first image's
   {
@@ -164,6 +163,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.rgbd = rgbd;
   so.sequential = o.sequential;
   so.tracking.seed = o.seed;
+  so.tracking.estimateReadout = o.readoutAuto;
   so.tracking.keyFrames.syntheticKeyFrames = allowKeyframes;
   if (o.monoGuards == "no") useOrbSlam2MonocularRules(so);
   if (o.farPoints == "no") useOrbSlam2RgbdKeyFrameRules(so);
@@ -183,7 +183,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
   s.readoutTime = settings.readoutTime;
-  s.readoutEstimated = settings.estimateReadout;
+  s.readoutEstimated = o.readoutAuto;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);

@@ -76,7 +76,7 @@ struct RunOptions {
   std::string vocabulary;
   // Rolling shutter readout in seconds (Settings::readoutTime; unset: the settings' Camera.readoutTime)
   std::optional<double> readoutTime;
-  bool readoutAuto = false;  // --readout-time auto: estimated while tracking (Settings::estimateReadout)
+  bool readoutAuto = false;  // --readout-time auto: estimated while tracking (TrackingOptions::estimateReadout)
   // Loop closing off (also the settings' loopClosing: 0). Without a vocabulary no loop is detected.
   bool noLoop = false;
 };

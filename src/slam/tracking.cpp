@@ -106,7 +106,7 @@ Frame Tracking::makeFrame(const cv::Mat& image, const cv::Mat& depth, double tim
   // synthesized frame too: its rows are exposed as the real images' it is made from). Nothing
   // without a rate (the first frames, after a loss).
   const RollingShutter shutter{readoutTime_};
-  if (shutter.active() || settings_.estimateReadout) {
+  if (shutter.active() || options_.estimateReadout) {
     keyRows_.resize(f.keypoints.size());
     for (std::size_t i = 0; i < keyRows_.size(); ++i) keyRows_[i] = f.keypoints[i].pt.y;
     uncorrectedKeysUn_ = f.keypointsUn;
@@ -153,21 +153,17 @@ void Tracking::refineRollingShutter(FrameResult& r, const MapReadLock& lock) {
   // the rate over the interval from the oldest remembered real frame (two back) to this one: a pose
   // error enters it divided by two intervals, not one (over one interval the correction fed back
   // into the next pose grows at a 25 ms readout at 30 Hz: docs/how-it-works.md "Rolling shutter")
-  if (!shutter.active() || !current_.T_cw || state_.realRotations.empty() ||
-      uncorrectedKeysUn_.size() != current_.keysUn.size())
-    return;
-  const auto& [t0, R0] = state_.realRotations.front();
-  const double dt = current_.timestamp - t0;
-  if (!(dt > 0)) return;
+  if (!shutter.active() || uncorrectedKeysUn_.size() != current_.keysUn.size()) return;
   const int inliers0 = r.inliers;
   for (int pass = 0; pass < 2; ++pass) {
-    const Eigen::Vector3d omega = logSO3(current_.T_cw->R * R0.transpose()) / dt;
+    const std::optional<Eigen::Vector3d> omega = rateToCurrent();
+    if (!omega) return;
     const std::vector<cv::KeyPoint> keptKeys = current_.keysUn;
     const std::vector<float> keptRight = current_.uRight;
     const std::vector<char> keptOutlier = current_.outlier;
     const SE3 keptPose = *current_.T_cw;
     current_.keysUn = uncorrectedKeysUn_;
-    correctRollingShutter(current_.keysUn, keyRows_, imageRows_, rig_.camera, shutter, omega);
+    correctRollingShutter(current_.keysUn, keyRows_, imageRows_, rig_.camera, shutter, *omega);
     for (int i = 0; i < current_.size(); ++i)
       if (current_.depth[i] > 0) current_.uRight[i] = current_.keysUn[i].pt.x - static_cast<float>(rig_.bf) / current_.depth[i];
     const int inliers = optimizeFramePose(current_, lock);
@@ -183,12 +179,17 @@ void Tracking::refineRollingShutter(FrameResult& r, const MapReadLock& lock) {
   current_.grid.build(current_.keysUn, rig_.bounds);
 }
 
-void Tracking::feedReadoutEstimate(const MapReadLock&) {
-  if (!current_.T_cw || state_.realRotations.empty() || keyRows_.size() != current_.keysUn.size()) return;
+std::optional<Eigen::Vector3d> Tracking::rateToCurrent() const {
+  if (!current_.T_cw || state_.realRotations.empty()) return std::nullopt;
   const auto& [t0, R0] = state_.realRotations.front();
   const double dt = current_.timestamp - t0;
-  if (!(dt > 0)) return;
-  const Eigen::Vector3d omega = logSO3(current_.T_cw->R * R0.transpose()) / dt;
+  if (!(dt > 0)) return std::nullopt;
+  return logSO3(current_.T_cw->R * R0.transpose()) / dt;
+}
+
+void Tracking::feedReadoutEstimate(const MapReadLock&) {  // the caller's lock: map point positions
+  const std::optional<Eigen::Vector3d> omega = rateToCurrent();
+  if (!omega || keyRows_.size() != current_.keysUn.size()) return;
   std::vector<ReadoutEstimator::Observation> obs;
   obs.reserve(current_.points.size());
   for (int i = 0; i < current_.size(); ++i) {
@@ -198,7 +199,7 @@ void Tracking::feedReadoutEstimate(const MapReadLock&) {
     obs.push_back({*current_.T_cw * mp->position, Eigen::Vector2d(k.pt.x, k.pt.y), keyRows_[i],
                    current_.scale->invSigma2[k.octave]});
   }
-  readoutEstimator_.addFrame(obs, omega, imageRows_, rig_.camera);
+  readoutEstimator_.addFrame(obs, *omega, imageRows_, rig_.camera);
   // every 10 frames that carry information, a step of at most 10 ms towards what they say
   if (readoutEstimator_.frames() >= 10) {
     readoutTime_ = readoutEstimator_.estimate(readoutTime_, 1.0 / settings_.fps, 0.01);
@@ -290,7 +291,7 @@ bool Tracking::locate(FrameResult& r) {
         state_.clock < state_.lastRelocClock + static_cast<std::uint64_t>(maxFrames_);
     ok = localMapTracker_.track(current_, state_.referenceKF, justRelocalized, afterRelocalization, r, lock);
     if (ok) refineRollingShutter(r, lock);
-    if (ok && settings_.estimateReadout && !current_.synthetic) feedReadoutEstimate(lock);
+    if (ok && options_.estimateReadout && !current_.synthetic) feedReadoutEstimate(lock);
     state_.matchesInliers = r.inliers;
   }
   return ok;

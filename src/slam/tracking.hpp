@@ -51,6 +51,9 @@ struct TrackingOptions {
   RelocalizerOptions relocalizer;
   LocalMapTrackerOptions localMap;
   KeyFramePolicyOptions keyFrames;
+  // Estimate the rolling shutter's readout while tracking, from the settings' Camera.readoutTime
+  // (`run --readout-time auto`; geometry/rolling_shutter.hpp ReadoutEstimator)
+  bool estimateReadout = false;
   // Throws Error naming the option (TrackingOptions::<field> or <Phase>Options::<field>).
   void validate() const;
 };
@@ -145,11 +148,15 @@ class Tracking {
   // Carries the poses kept between frames through the map's corrections since the last frame
   // (loop closing, Map::correctionSince).
   void followMapCorrections();
+  // After a real frame: state_.realRotations and state_.angularRate from it and the last real frame.
   void updateAngularRate();
-  // Rolling shutter, after the current frame's pose is found: its keypoints corrected again at the
-  // rotation rate from the last real frame to it, the pose optimized again (twice at most); kept
-  // unless the inliers fall below 90 % of the first pose's.
-  void refineRollingShutter(FrameResult& r, const MapReadLock& lock);  // after a real frame: state_.angularRate from it and the last real frame
+  // The angular rate (rad/s) from the oldest remembered real frame (two back) to the current
+  // frame at its pose; none without a pose or a remembered frame.
+  std::optional<Eigen::Vector3d> rateToCurrent() const;
+  // Rolling shutter, after the current frame's pose is found: its keypoints corrected again at
+  // rateToCurrent(), the pose optimized again (twice at most); kept unless the inliers fall below
+  // 90 % of the first pose's.
+  void refineRollingShutter(FrameResult& r, const MapReadLock& lock);
 
   Settings settings_;
   TrackingOptions options_;
