@@ -199,16 +199,33 @@ TEST(Sim3Ransac, FixedScaleFindsTheRigidTransformAndTooFewInliersFindNothing) {
 
 #include "geometry/rolling_shutter.hpp"
 
-TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesThem) {
-  // A camera turning at omega with a 30 ms readout: each point is seen in the row whose exposure
-  // time puts it there (found by fixed-point iteration). Corrected, every keypoint lies where the
-  // camera at the frame's time (the middle row's) projects the point.
+namespace {
+
+PinholeCamera vgaCamera() {
   PinholeCamera cam;
   cam.fx = cam.fy = 500;
   cam.cx = 319.5;
   cam.cy = 239.5;
   cam.width = 640;
   cam.height = 480;
+  return cam;
+}
+
+// Where a camera turning at omega with this shutter sees X (camera frame at the frame's time): in
+// the row whose exposure time puts it there, found by fixed-point iteration.
+Eigen::Vector2d seenThroughRollingShutter(const PinholeCamera& cam, const RollingShutter& shutter,
+                                          const Eigen::Vector3d& omega, const Eigen::Vector3d& X) {
+  Eigen::Vector2d p = cam.project(X);
+  for (int it = 0; it < 30; ++it) p = cam.project(expSO3(shutter.rowTime(p.y(), cam.height) * omega) * X);
+  return p;
+}
+
+}  // namespace
+
+TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesThem) {
+  // A camera turning at omega with a 30 ms readout (seenThroughRollingShutter). Corrected, every keypoint lies where the
+  // camera at the frame's time (the middle row's) projects the point.
+  const PinholeCamera cam = vgaCamera();
   const RollingShutter shutter{0.03};
   EXPECT_DOUBLE_EQ(shutter.rowTime(239.5, 480), 0.0);
   EXPECT_NEAR(shutter.rowTime(0, 480), -0.015, 1e-4);
@@ -219,8 +236,7 @@ TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesT
   double largestShift = 0;
   for (int i = 0; i < 200; ++i) {
     const Eigen::Vector3d X((i % 20 - 9.5) * 0.18, (i / 20 - 4.5) * 0.17, 2.0 + 0.015 * i);
-    Eigen::Vector2d p = cam.project(X);
-    for (int it = 0; it < 30; ++it) p = cam.project(expSO3(shutter.rowTime(p.y(), 480) * omega) * X);
+    const Eigen::Vector2d p = seenThroughRollingShutter(cam, shutter, omega, X);
     keys.emplace_back(cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())), 8.0f);
     rows.push_back(static_cast<float>(p.y()));
     const Eigen::Vector2d g = cam.project(X);
@@ -247,20 +263,14 @@ TEST(RollingShutter, TheReadoutIsEstimatedFromTheResidualsWithoutGroundTruth) {
   // were global (current readout 0, keypoints uncorrected) at the pose of the frame's time: the
   // estimator's step from 0 lands near 20 ms. A global shutter gives about 0, and slow frames
   // give nothing.
-  PinholeCamera cam;
-  cam.fx = cam.fy = 500;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
-  cam.width = 640;
-  cam.height = 480;
+  const PinholeCamera cam = vgaCamera();
   auto frameObservations = [&](const Eigen::Vector3d& omega, double readout, int seed) {
     std::vector<ReadoutEstimator::Observation> obs;
     const RollingShutter shutter{readout};
     for (int i = 0; i < 300; ++i) {
       const double a = std::sin(1.7 * i + seed), b = std::cos(2.3 * i + 0.5 * seed);
       const Eigen::Vector3d X(1.6 * a, 1.2 * b, 2.0 + 1.5 * std::abs(std::sin(0.37 * i + seed)));
-      Eigen::Vector2d p = cam.project(X);
-      for (int it = 0; it < 30; ++it) p = cam.project(expSO3(shutter.rowTime(p.y(), 480) * omega) * X);
+      const Eigen::Vector2d p = seenThroughRollingShutter(cam, shutter, omega, X);
       obs.push_back({X, p, p.y(), 1.0});
     }
     return obs;
