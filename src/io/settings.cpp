@@ -151,8 +151,16 @@ Settings loadSettings(const fs::path& path) {
   if (!fs::exists(path)) throw Error(file, "settings file not found");
   if (fs::is_directory(path)) throw Error(file, "is a directory, expected a settings YAML file");
   {
-    std::ifstream probe(path);
-    if (!probe) throw Error(file, "cannot open for reading");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(file, "cannot open for reading");
+    std::ostringstream whole;
+    whole << in.rdbuf();
+    const std::string text = whole.str();
+    // OpenCV's YAML reader loops forever on a NUL byte inside a comment (found by fuzzing)
+    const size_t nul = text.find('\0');
+    if (nul != std::string::npos)
+      throw Error(file, "not a text file (a NUL byte at offset " + std::to_string(nul) + ")");
+    std::istringstream probe(text);
     std::string first;
     std::getline(probe, first);
     if (first.rfind("%YAML", 0) != 0)

@@ -175,6 +175,10 @@ TEST(Settings, DocumentMarkersAreCheckedBeforeOpenCVParsesTheFile) {
   EXPECT_NE(load("%YAML:1.0\n" + keys + "...\nCamera.k1: 0.1\n").find("after the end-of-document"),
             std::string::npos);
   EXPECT_NE(load("%YAML:1.0\n....\n" + keys).find("not an end-of-document marker"), std::string::npos);
+  // a NUL byte inside a comment made OpenCV's reader loop forever
+  e = load(std::string("%YAML:1.0\n#---") + std::string(4, '\0') + "---\n" + keys);
+  EXPECT_NE(e.find("not a text file"), std::string::npos) << e;
+  EXPECT_NE(e.find("offset 14"), std::string::npos) << e;
 }
 
 // ---------------------------------------------------------------- trajectories
