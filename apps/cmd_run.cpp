@@ -85,9 +85,10 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                 "No loop closing (also the settings' loopClosing: 0); relocalization still uses the vocabulary");
   auto readout = std::make_shared<std::string>();
   app->add_option("--readout-time", *readout,
-                  "Rolling shutter readout, seconds from the first row to the last (0: a global shutter; default: "
-                  "the settings' Camera.readoutTime, else 0), or auto: estimated while tracking from the settings' "
-                  "value; tracking corrects keypoints for it, e.g. 0.02 for a Kinect v1");
+                  "Rolling shutter readout, seconds from the first row to the last (0: a global shutter), or auto: "
+                  "estimated while tracking from the settings' value; tracking corrects keypoints for it, e.g. 0.02 "
+                  "for a Kinect v1. Default: the settings' Camera.readoutTime; without it, auto for RGB-D and 0 "
+                  "monocular");
   app->add_option("--fallback", o->fallback,
                   "sturdy|orbslam2: the reference-keyframe fallback when the motion model fails (default sturdy)");
   cmds.push_back({app, [o, format, maxFrames, stride, policy, interp, beta, betaPs, maxInterp, interpScale, allowKf, synthWeight, fitInterval, retrackOnset, readout, app] {

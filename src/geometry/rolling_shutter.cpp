@@ -59,15 +59,24 @@ void ReadoutEstimator::addFrame(const std::vector<Observation>& obs, const Eigen
   const double a = A(6, 6) - Apl.dot(ldlt.solve(Apl));
   const double b = g(6) - Apl.dot(ldlt.solve(g.head<6>()));
   if (!(a > 0) || !std::isfinite(a) || !std::isfinite(b)) return;
-  a_ += a;
-  b_ += b;
-  ++frames_;
+  steps_.emplace_back(b / a, a);
 }
 
 double ReadoutEstimator::estimate(double current, double maxReadout, double maxStep) const {
-  if (!(a_ > 0)) return current;
-  const double step = std::clamp(b_ / a_, -maxStep, maxStep);
-  return std::clamp(current + step, 0.0, maxReadout);
+  if (steps_.empty()) return current;
+  std::vector<std::pair<double, double>> sorted = steps_;
+  std::sort(sorted.begin(), sorted.end());
+  double total = 0;
+  for (const auto& s : sorted) total += s.second;
+  double below = 0, median = sorted.back().first;
+  for (const auto& [step, information] : sorted) {
+    below += information;
+    if (below >= 0.5 * total) {
+      median = step;
+      break;
+    }
+  }
+  return std::clamp(current + std::clamp(median, -maxStep, maxStep), 0.0, maxReadout);
 }
 
 }  // namespace interpslam

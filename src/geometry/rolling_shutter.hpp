@@ -8,6 +8,7 @@
 // R_cur_prev per second, as the motion model measures it): its bearing b, seen at time tau, is
 // rotated back by exp(-omega tau). Translation within the readout is ignored (millimetres for a
 // handheld camera). docs/how-it-works.md "Rolling shutter".
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,10 +34,14 @@ void correctRollingShutter(std::vector<cv::KeyPoint>& keysUn, const std::vector<
 // Estimates a rolling shutter's readout time from tracked frames, without ground truth (`run
 // --readout-time auto`). Per frame, the reprojection residuals of its inliers (observed corrected
 // keypoint minus the projection at the optimized pose) are linearized in the frame's pose (6) and
-// the readout (1); the pose is eliminated (Schur complement), and the readout's normal equation
-// is summed over frames: the Gauss-Newton step for the readout that fits every frame's residuals
-// best once each frame's pose has moved with it. A yaw or roll rate shears the image, which no
-// pose can; that is what makes it observable.
+// the readout (1); the pose is eliminated (Schur complement), which leaves the Gauss-Newton step
+// for the readout that fits this frame's residuals once its pose has moved with it, and the
+// step's information. A yaw or roll rate shears the image, which no pose can; that is what makes
+// it observable. The step of a batch of frames is the information-weighted median of theirs: a
+// few frames whose residuals another error shapes (a map still being built behind a fast turn)
+// do not carry it. The information grows with the squared rate; frames turning slower than
+// minRate are left out, as there a small residual shear of another cause reads as a long readout
+// (a global-shutter render at 0.2-0.4 rad/s: 20-45 ms).
 class ReadoutEstimator {
  public:
   struct Observation {
@@ -48,16 +53,15 @@ class ReadoutEstimator {
   // Adds one frame turning at omega (rad/s), its keypoints corrected with the readout estimated so
   // far. Frames turning slower than minRate (rad/s) or with fewer than 20 observations add nothing.
   void addFrame(const std::vector<Observation>& obs, const Eigen::Vector3d& omega, int imageRows,
-                const PinholeCamera& camera, double minRate = 0.2);
-  int frames() const { return frames_; }
-  // The readout the summed equations point to (the current one plus the step), clamped to
-  // [0, maxReadout] and to a step of at most maxStep; the current one without information.
+                const PinholeCamera& camera, double minRate = 0.5);
+  int frames() const { return static_cast<int>(steps_.size()); }
+  // current plus the weighted median of the frames' steps, clamped to a step of at most maxStep and
+  // to [0, maxReadout]; current without information.
   double estimate(double current, double maxReadout, double maxStep) const;
-  void clear() { *this = ReadoutEstimator(); }
+  void clear() { steps_.clear(); }
 
  private:
-  double a_ = 0, b_ = 0;
-  int frames_ = 0;
+  std::vector<std::pair<double, double>> steps_;  // (step, information) per frame
 };
 
 }  // namespace interpslam

@@ -191,7 +191,10 @@ Settings loadSettings(const fs::path& path) {
   s.fps = r.number("Camera.fps", 1e-3, 1e5).value_or(30.0);
   if (s.fps <= 0) r.fail("Camera.fps", "must be positive");
   s.bf = r.number("Camera.bf", 0.0, 1e7).value_or(0.0);
-  s.readoutTime = r.number("Camera.readoutTime", 0.0, 1.0 / s.fps).value_or(0.0);
+  if (auto readout = r.number("Camera.readoutTime", 0.0, 1.0 / s.fps)) {
+    s.readoutTime = *readout;
+    s.hasReadoutTime = true;
+  }
   s.rgb = r.flag("Camera.RGB").value_or(true);
   s.thDepth = r.number("ThDepth", 1e-3, 1e6).value_or(40.0);
   if (auto f = r.number("DepthMapFactor", 1e-9, 1e9)) {
@@ -254,7 +257,7 @@ void writeSettings(const fs::path& path, const Settings& s, const std::string& c
   if (c.height > 0) line("Camera.height", c.height);
   real("Camera.fps", s.fps);
   real("Camera.bf", s.bf);
-  if (s.readoutTime > 0) real("Camera.readoutTime", s.readoutTime);
+  if (s.hasReadoutTime || s.readoutTime > 0) real("Camera.readoutTime", s.readoutTime);
   line("Camera.RGB", s.rgb ? 1 : 0);
   real("ThDepth", s.thDepth);
   if (s.hasDepthMapFactor) real("DepthMapFactor", s.depthMapFactor);

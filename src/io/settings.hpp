@@ -36,9 +36,10 @@ struct Settings {
   double fps = 30.0;
   double bf = 0.0;            // baseline * fx (pixels * metres); needed for RGB-D/stereo
   // Camera.readoutTime (our key): a rolling shutter's readout, seconds from the first row to the
-  // last, in 0 .. 1 / fps; 0 (unset): a global shutter. Tracking corrects keypoints for it
-  // (geometry/rolling_shutter.hpp).
+  // last, in 0 .. 1 / fps; 0: a global shutter. Tracking corrects keypoints for it
+  // (geometry/rolling_shutter.hpp). Unset (hasReadoutTime false): `run` estimates it for RGB-D.
   double readoutTime = 0.0;
+  bool hasReadoutTime = false;
   bool rgb = true;            // colour order of the images: 1 RGB, 0 BGR (ORB-SLAM2's Camera.RGB)
   double thDepth = 40.0;      // close/far threshold in baselines (ORB-SLAM2's ThDepth)
   double depthMapFactor = 5000.0;

@@ -106,6 +106,10 @@ RunSummary runSequence(const RunOptions& o) {
     }
     settings.readoutTime = *o.readoutTime;
   }
+  // a shutter nobody named: RGB-D (a Kinect-like sensor, most of them rolling) estimates it while
+  // tracking; monocular keeps a global shutter (there the correction is not established:
+  // docs/measurements.md "Rolling shutter")
+  const bool readoutAuto = o.readoutAuto || (rgbd && !o.readoutTime && !settings.hasReadoutTime);
   if (o.stride > 1) settings.fps = std::max(1.0, settings.fps / static_cast<double>(o.stride));
   // image size: the settings' when given, else the first image's
   {
@@ -163,7 +167,7 @@ RunSummary runSequence(const RunOptions& o) {
   so.rgbd = rgbd;
   so.sequential = o.sequential;
   so.tracking.seed = o.seed;
-  so.tracking.estimateReadout = o.readoutAuto;
+  so.tracking.estimateReadout = readoutAuto;
   so.tracking.keyFrames.syntheticKeyFrames = allowKeyframes;
   if (o.monoGuards == "no") useOrbSlam2MonocularRules(so);
   if (o.farPoints == "no") useOrbSlam2RgbdKeyFrameRules(so);
@@ -183,7 +187,7 @@ RunSummary runSequence(const RunOptions& o) {
   s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
   s.readoutTime = settings.readoutTime;
-  s.readoutEstimated = o.readoutAuto;
+  s.readoutEstimated = readoutAuto;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
   Progress progress("interpslam run", n, o.quiet);
@@ -293,6 +297,7 @@ RunSummary runSequence(const RunOptions& o) {
     s.depthScaleMedian = sorted[sorted.size() / 2];
   }
   s.readoutTime = system.tracking().readoutTime();
+  s.readoutTrace = system.tracking().readoutTrace();
   s.keyFrames = system.numKeyFrames();
   s.mapPoints = system.numMapPoints();
   s.discardedKeyFrames = system.tracking().discardedKeyFrames();
@@ -338,6 +343,8 @@ RunSummary runSequence(const RunOptions& o) {
   nlohmann::json kfDepths = nlohmann::json::array();
   for (const auto& k : system.keyFrameMedianDepths())
     kfDepths.push_back({{"timestamp", k.timestamp}, {"synthetic", k.synthetic}, {"median_depth", k.medianDepth}});
+  nlohmann::json readoutTrace = nlohmann::json::array();
+  for (const auto& [t, readout] : s.readoutTrace) readoutTrace.push_back({t, readout});
   nlohmann::json j = {
       {"dataset", o.dataset.string()},
       {"settings", o.settings.string()},
@@ -347,6 +354,7 @@ RunSummary runSequence(const RunOptions& o) {
       {"stride", o.stride},
       {"readout_time", s.readoutTime},
       {"readout_estimated", s.readoutEstimated},
+      {"readout_trace", readoutTrace},
       {"frames", s.frames},
       {"frames_planned", s.plannedFrames},
       {"interrupted", s.interruptedBy.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.interruptedBy)},

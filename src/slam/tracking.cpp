@@ -16,6 +16,8 @@ namespace interpslam {
 void TrackingOptions::validate() const {
   requireOptionRange(youngMapKeyFrames >= 0, "TrackingOptions::youngMapKeyFrames", "at least 0",
                      youngMapKeyFrames);
+  requireOptionRange(minEstimatedReadout >= 0 && minEstimatedReadout < 1, "TrackingOptions::minEstimatedReadout",
+                     "in 0 .. 1 s", minEstimatedReadout);
   initializer.validate();
   frame.validate();
   relocalizer.validate();
@@ -202,8 +204,10 @@ void Tracking::feedReadoutEstimate(const MapReadLock&) {  // the caller's lock: 
   readoutEstimator_.addFrame(obs, *omega, imageRows_, rig_.camera);
   // every 10 frames that carry information, a step of at most 10 ms towards what they say
   if (readoutEstimator_.frames() >= 10) {
-    readoutTime_ = readoutEstimator_.estimate(readoutTime_, 1.0 / settings_.fps, 0.01);
+    const double estimate = readoutEstimator_.estimate(readoutTime_, 1.0 / settings_.fps, 0.01);
     readoutEstimator_.clear();
+    readoutTrace_.emplace_back(current_.timestamp, estimate);
+    readoutTime_ = estimate >= options_.minEstimatedReadout ? estimate : 0.0;
   }
 }
 

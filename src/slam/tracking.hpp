@@ -20,6 +20,7 @@
 //   setAllowReset(true); setDeferRealKeyFrame(false);
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -54,6 +55,10 @@ struct TrackingOptions {
   // Estimate the rolling shutter's readout while tracking, from the settings' Camera.readoutTime
   // (`run --readout-time auto`; geometry/rolling_shutter.hpp ReadoutEstimator)
   bool estimateReadout = false;
+  // An estimated readout below this (seconds) is not corrected: the estimate's spread on a global
+  // shutter (0-1.5 ms on the renders of docs/measurements.md "Rolling shutter"), whose correction
+  // would only perturb the run
+  double minEstimatedReadout = 0.003;
   // Throws Error naming the option (TrackingOptions::<field> or <Phase>Options::<field>).
   void validate() const;
 };
@@ -71,6 +76,9 @@ class Tracking {
   TrackingState state() const { return state_.tracking; }
   // The rolling shutter's readout corrected for now (Camera.readoutTime, or the estimate so far)
   double readoutTime() const { return readoutTime_; }
+  // With estimateReadout: each step of the estimate, as (timestamp of the frame that made it,
+  // estimate s; corrected for when at least TrackingOptions::minEstimatedReadout)
+  const std::vector<std::pair<double, double>>& readoutTrace() const { return readoutTrace_; }
   const CameraRig& rig() const { return rig_; }
   const ScaleInfo& scaleInfo() const { return scale_; }
   // The last frame's pose (if tracked) and the motion model's velocity T_cur_last (if any).
@@ -183,6 +191,7 @@ class Tracking {
   int imageRows_ = 0;
   double readoutTime_ = 0.0;  // the readout corrected for (settings, or the estimate so far)
   ReadoutEstimator readoutEstimator_;
+  std::vector<std::pair<double, double>> readoutTrace_;
   void feedReadoutEstimate(const MapReadLock& lock);  // a real frame's inliers, with estimateReadout
   std::uint64_t nextFrameId_ = 0;
   std::vector<RelativePose> relative_;

@@ -774,6 +774,35 @@ TEST(RunInterruptDuringSetup, SigtermEndsARunThatHasNotReachedItsFirstFrame) {
   for (const char* f : {"trajectory.txt", "keyframes.txt", "stats.json"}) EXPECT_FALSE(fs::exists(t / "out" / f)) << f;
 }
 
+TEST(RunCliRollingShutter, AGlobalShutterRgbdRunEstimatesNoReadoutAndTracksAsUncorrected) {
+  // RGB-D settings that do not name the shutter: the readout is estimated while tracking. On a
+  // global-shutter render the estimate stays below the 3 ms under which nothing is corrected
+  // (measured: at most 1.5 ms on the renders of docs/measurements.md), so the run is the one told
+  // --readout-time 0, bit for bit
+  TempDir dir;
+  const fs::path seq = dir.path() / "gs";
+  auto s = runCli("synth rpy --out '" + seq.string() + "' --frames 90 --size 320x240 --quiet");
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  ASSERT_EQ(readText(seq / "settings.yaml").find("Camera.readoutTime"), std::string::npos);
+  std::string trajectory[2];
+  for (int told : {0, 1}) {
+    const fs::path out = dir.path() / ("run" + std::to_string(told));
+    auto r = runCli("run --dataset '" + seq.string() + "' --out '" + out.string() + "' --interp off --sequential --quiet" +
+                    (told ? " --readout-time 0" : ""));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_EQ(j["readout_estimated"].get<bool>(), told == 0);
+    EXPECT_EQ(j["readout_time"].get<double>(), 0.0);
+    if (!told) {
+      EXPECT_NE(r.output.find("rolling shutter estimated: none"), std::string::npos) << r.output;
+      ASSERT_GE(j["readout_trace"].size(), 1u);
+      for (const auto& step : j["readout_trace"]) EXPECT_LT(step[1].get<double>(), 0.003);
+    }
+    trajectory[told] = readText(out / "trajectory.txt");
+  }
+  EXPECT_EQ(trajectory[0], trajectory[1]);
+}
+
 TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter) {
   // A handheld roll / pitch / yaw render (about 1 rad/s) with a 25 ms rolling-shutter readout: its
   // settings name the readout, the run corrects for it (the summary and stats.json say so) and
@@ -802,27 +831,40 @@ TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter
     ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
   }
   EXPECT_LT(ate[1], 0.85 * ate[0]) << "corrected " << ate[1] << " m, uncorrected " << ate[0] << " m";
-  {
-    // --readout-time auto from settings that say nothing of the shutter: the readout is estimated
-    // while tracking (measured 27.9 ms of the true 25) and the run tracks better than uncorrected
-    // (measured 0.025 m)
-    std::string yaml = readText(seq / "settings.yaml"), plain;
-    std::istringstream lines(yaml);
-    for (std::string line; std::getline(lines, line);)
-      if (line.rfind("Camera.readoutTime", 0) != 0) plain += line + "\n";
-    writeText(dir.path() / "global.yaml", plain);
-    const fs::path out = dir.path() / "auto";
-    auto r = runCli("run --dataset '" + seq.string() + "' --settings '" + (dir.path() / "global.yaml").string() +
-                    "' --out '" + out.string() + "' --interp off --sequential --quiet --readout-time auto");
+  // settings that say nothing of the shutter
+  std::string yaml = readText(seq / "settings.yaml"), plain;
+  std::istringstream lines(yaml);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("Camera.readoutTime", 0) != 0) plain += line + "\n";
+  const std::string unnamed = (dir.path() / "global.yaml").string();
+  writeText(unnamed, plain);
+  for (const std::string& flag : {std::string(""), std::string(" --readout-time auto")}) {
+    // an RGB-D run estimates the readout while tracking (by default, or told auto): measured 23.6
+    // ms of the true 25, and the run tracks better than uncorrected (measured 0.023 m)
+    const fs::path out = dir.path() / ("auto" + std::to_string(flag.size()));
+    auto r = runCli("run --dataset '" + seq.string() + "' --settings '" + unnamed + "' --out '" + out.string() +
+                    "' --interp off --sequential --quiet" + flag);
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find(" ms, estimated)"), std::string::npos) << r.output;
     auto j = nlohmann::json::parse(readText(out / "stats.json"));
     EXPECT_TRUE(j["readout_estimated"].get<bool>());
-    EXPECT_GT(j["readout_time"].get<double>(), 0.015);
-    EXPECT_LT(j["readout_time"].get<double>(), 0.035);
+    EXPECT_GT(j["readout_time"].get<double>(), 0.015) << flag;
+    EXPECT_LT(j["readout_time"].get<double>(), 0.035) << flag;
+    ASSERT_GE(j["readout_trace"].size(), 3u);  // a step every 10 frames that turn fast enough
+    EXPECT_DOUBLE_EQ(j["readout_trace"].back()[1].get<double>(), j["readout_time"].get<double>());
     auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
     ASSERT_EQ(e.exitCode, 0) << e.output;
-    EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.9 * ate[0]);
+    EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.9 * ate[0]) << flag;
+  }
+  {
+    // a monocular run of the same settings takes a global shutter unless told auto
+    const fs::path out = dir.path() / "mono";
+    auto r = runCli("run --dataset '" + seq.string() + "' --settings '" + unnamed + "' --out '" + out.string() +
+                    "' --mode mono --interp off --sequential --quiet --max-frames 20");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto j = nlohmann::json::parse(readText(out / "stats.json"));
+    EXPECT_FALSE(j["readout_estimated"].get<bool>());
+    EXPECT_EQ(j["readout_time"].get<double>(), 0.0);
   }
   // a readout longer than a frame interval, or not a number: one error line, exit 2
   for (const std::string& bad : {std::string("0.05"), std::string("fast")}) {

@@ -261,8 +261,8 @@ TEST(RollingShutter, CorrectedKeypointsAreWhereAGlobalShutterAtTheFrameTimeSeesT
 TEST(RollingShutter, TheReadoutIsEstimatedFromTheResidualsWithoutGroundTruth) {
   // Frames of a camera turning at about 1.5 rad/s with a 20 ms readout, tracked as if its shutter
   // were global (current readout 0, keypoints uncorrected) at the pose of the frame's time: the
-  // estimator's step from 0 lands near 20 ms. A global shutter gives about 0, and slow frames
-  // give nothing.
+  // estimator's step from 0 lands near 20 ms. A global shutter gives about 0, and frames slower
+  // than 0.5 rad/s give nothing.
   const PinholeCamera cam = vgaCamera();
   auto frameObservations = [&](const Eigen::Vector3d& omega, double readout, int seed) {
     std::vector<ReadoutEstimator::Observation> obs;
@@ -275,15 +275,28 @@ TEST(RollingShutter, TheReadoutIsEstimatedFromTheResidualsWithoutGroundTruth) {
     }
     return obs;
   };
+  auto turning = [](int f) { return Eigen::Vector3d(0.3 * std::sin(f), 1.4, 0.4 * std::cos(f)); };
   for (const double truth : {0.02, 0.0}) {
     ReadoutEstimator e;
     for (int f = 0; f < 10; ++f)
-      e.addFrame(frameObservations(Eigen::Vector3d(0.3 * std::sin(f), 1.4, 0.4 * std::cos(f)), truth, f), Eigen::Vector3d(0.3 * std::sin(f), 1.4, 0.4 * std::cos(f)), 480, cam);
+      e.addFrame(frameObservations(turning(f), truth, f), turning(f), 480, cam);
     EXPECT_EQ(e.frames(), 10);
     EXPECT_NEAR(e.estimate(0.0, 1.0 / 30, 0.05), truth, 0.002) << "readout " << truth;
   }
+  // a few frames of a batch that say otherwise (6 of 16, as if 35 ms) do not carry its step: the
+  // weighted median, not the mean (which goes to 25.6 ms)
+  ReadoutEstimator mixed;
+  for (int f = 0; f < 16; ++f)
+    mixed.addFrame(frameObservations(turning(f), f < 10 ? 0.02 : 0.035, f), turning(f), 480, cam);
+  EXPECT_NEAR(mixed.estimate(0.0, 1.0 / 30, 0.05), 0.02, 0.002);
+  // a step is at most maxStep, and the readout stays in [0, maxReadout]
+  EXPECT_NEAR(mixed.estimate(0.0, 1.0 / 30, 0.01), 0.01, 1e-12);
+  EXPECT_NEAR(mixed.estimate(0.0, 0.015, 0.05), 0.015, 1e-12);
+  EXPECT_NEAR(mixed.estimate(0.004, 1.0 / 30, 0.05), 0.024, 0.002);  // a step from the current readout
+  // frames slower than 0.5 rad/s add nothing
   ReadoutEstimator slow;
-  slow.addFrame(frameObservations(Eigen::Vector3d(0.05, 0.1, 0), 0.02, 1), Eigen::Vector3d(0.05, 0.1, 0), 480, cam);
+  for (const Eigen::Vector3d& rate : {Eigen::Vector3d(0.05, 0.1, 0), Eigen::Vector3d(0.1, 0.4, 0.1)})
+    slow.addFrame(frameObservations(rate, 0.02, 1), rate, 480, cam);
   EXPECT_EQ(slow.frames(), 0);
   EXPECT_DOUBLE_EQ(slow.estimate(0.013, 1.0 / 30, 0.01), 0.013);  // nothing learned: the readout stays
 }

@@ -98,6 +98,11 @@ TEST(SlamOptions, ValidateNamesTheFieldOutOfRange) {
   }
   {
     SystemOptions o;
+    o.tracking.minEstimatedReadout = -0.001;
+    EXPECT_NE(errorOf([&] { o.validate(); }).find("TrackingOptions::minEstimatedReadout"), std::string::npos);
+  }
+  {
+    SystemOptions o;
     o.tracking.localMap.nnRatio = 0;
     EXPECT_NE(errorOf([&] { o.validate(); }).find("LocalMapTrackerOptions::nnRatio"), std::string::npos);
   }
