@@ -109,8 +109,8 @@ struct RunSummary {
   int interpolationScale = 1;  // the flow interpolator's FlowInterpolatorOptions::workScale
   double beta = 0;
   double readoutTime = 0;  // the rolling shutter readout tracking corrected for at the end (0: none)
-  bool readoutEstimated = false;  // --readout-time auto
-  std::vector<std::pair<double, double>> readoutTrace;  // --readout-time auto: (timestamp, readout) at each step
+  bool readoutEstimated = false;  // --readout-time auto, or RGB-D without a readout named
+  std::vector<std::pair<double, double>> readoutTrace;  // when estimated: (timestamp, estimate) at each step
   std::size_t synthesizedFrames = 0, synthesizedAccepted = 0, framesInterpolated = 0, retried = 0, implausible = 0;
   std::size_t onsetRetracked = 0;  // real frames tracked again at a turn's onset (SchedulerOptions::retrackOnset)
   std::size_t discardedKeyFrames = 0;  // made during attempts that were thrown away, taken out again

@@ -207,7 +207,10 @@ void Tracking::feedReadoutEstimate(const MapReadLock&) {  // the caller's lock: 
     const double estimate = readoutEstimator_.estimate(readoutTime_, 1.0 / settings_.fps, 0.01);
     readoutEstimator_.clear();
     readoutTrace_.emplace_back(current_.timestamp, estimate);
-    readoutTime_ = estimate >= options_.minEstimatedReadout ? estimate : 0.0;
+    // once an estimate has reached the band, the correction goes on from there (the steps from a
+    // smaller readout are smaller: the map made before carries part of the shear)
+    readoutCorrecting_ = readoutCorrecting_ || estimate >= options_.minEstimatedReadout;
+    readoutTime_ = readoutCorrecting_ ? estimate : 0.0;
   }
 }
 

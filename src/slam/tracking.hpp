@@ -192,6 +192,7 @@ class Tracking {
   double readoutTime_ = 0.0;  // the readout corrected for (settings, or the estimate so far)
   ReadoutEstimator readoutEstimator_;
   std::vector<std::pair<double, double>> readoutTrace_;
+  bool readoutCorrecting_ = false;  // an estimate has reached TrackingOptions::minEstimatedReadout
   void feedReadoutEstimate(const MapReadLock& lock);  // a real frame's inliers, with estimateReadout
   std::uint64_t nextFrameId_ = 0;
   std::vector<RelativePose> relative_;
