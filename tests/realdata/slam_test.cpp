@@ -254,4 +254,20 @@ TEST(RealDataSlam, TumRpyRgbdRollingShutterCorrectionHalvesTheError) {
   std::printf("tum-fr1-rpy-a RGB-D off: ATE %.4f m corrected for a 20 ms readout, %.4f m uncorrected\n", ate[1], ate[0]);
   EXPECT_LT(ate[1], 0.6 * ate[0]);
   EXPECT_LT(ate[1], 0.8 * 0.027);  // ORB-SLAM2's 0.027 m (../shared/data/README.md)
+  // by default (the settings do not name the shutter) an RGB-D run estimates the readout while
+  // tracking: measured 22.6 ms at the end, ATE 0.0218 m (the first 4 s are tracked uncorrected)
+  const fs::path out = dir.path() / "default";
+  auto r = test::runCli("run --dataset '" + d.string() + "' --settings '" + (d / "settings.yaml").string() +
+                        "' --out '" + out.string() + "' --interp off --sequential --quiet");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  auto stats = nlohmann::json::parse(test::readText(out / "stats.json"));
+  EXPECT_TRUE(stats["readout_estimated"].get<bool>());
+  EXPECT_GT(stats["readout_time"].get<double>(), 0.015);
+  EXPECT_LT(stats["readout_time"].get<double>(), 0.035);
+  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  const double estimated = nlohmann::json::parse(e.output)["rmse"].get<double>();
+  std::printf("tum-fr1-rpy-a RGB-D off, readout estimated: %.1f ms, ATE %.4f m\n",
+              1000 * stats["readout_time"].get<double>(), estimated);
+  EXPECT_LT(estimated, 0.9 * ate[0]);
 }
