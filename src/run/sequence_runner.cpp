@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <iomanip>
 #include <sstream>
 #include <thread>
 
@@ -430,7 +431,7 @@ std::string formatRunSummary(const RunSummary& s) {
                 s.tracked, s.frames ? 100.0 * s.tracked / s.frames : 0.0, s.lost, s.relocalized, s.resets);
   os << "mode " << s.mode;
   if (s.readoutTime > 0)
-    os << ", rolling shutter corrected (readout " << s.readoutTime * 1000.0 << " ms" << (s.readoutEstimated ? ", estimated" : "") << ")";
+    os << ", rolling shutter corrected (readout " << std::setprecision(3) << s.readoutTime * 1000.0 << " ms" << (s.readoutEstimated ? ", estimated" : "") << ")";
   else if (s.readoutEstimated)
     os << ", rolling shutter estimated: none (readout 0 ms)";
   os << "\n" << buf;
