@@ -15,6 +15,7 @@
 #include "eval/scale_drift.hpp"
 #include "io/trajectory.hpp"
 #include "util/error.hpp"
+#include "util/parse.hpp"
 
 namespace interpslam::cli {
 
@@ -41,15 +42,9 @@ double scaleWindowsOption(const std::string& value) {
   const auto bad = [&] {
     return Error("--scale-windows: must be a positive number of seconds, got '" + value + "'");
   };
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(value, &used);
-  } catch (const std::exception&) {
-    throw bad();
-  }
-  if (used != value.size() || !(v > 0.0) || !std::isfinite(v)) throw bad();
-  return v;
+  const std::optional<double> v = parseFinite(value);
+  if (!v || !(*v > 0.0)) throw bad();
+  return *v;
 }
 
 std::optional<TrajectoryFormat> formatOption(const std::string& option, const std::string& value) {

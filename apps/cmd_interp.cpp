@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "io/settings.hpp"
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
+#include "util/parse.hpp"
 
 namespace interpslam::cli {
 
@@ -84,15 +86,9 @@ Eigen::Matrix3d parseRotation(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      throw bad;
-    }
-    if (used != item.size() || !std::isfinite(x)) throw bad;
-    v.push_back(x);
+    const std::optional<double> x = parseFinite(item);
+    if (!x) throw bad;
+    v.push_back(*x);
   }
   if (v.size() != 3) throw bad;
   return expSO3(Eigen::Vector3d(v[0], v[1], v[2]));

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "run/sequence_runner.hpp"
 #include "util/interrupt.hpp"
+#include "util/parse.hpp"
 
 namespace interpslam::cli {
 
@@ -113,16 +114,9 @@ void addRunCommand(CLI::App& root, Commands& cmds) {
                       if (*readout == "auto") {
                         o->readoutAuto = true;
                       } else {
-                        std::size_t used = 0;
-                        double v = 0;
-                        try {
-                          v = std::stod(*readout, &used);
-                        } catch (const std::exception&) {
-                          used = 0;
-                        }
-                        if (used == 0 || used != readout->size())
-                          throw Error("--readout-time: '" + *readout + "' is not a number of seconds or auto");
-                        o->readoutTime = v;
+                        const std::optional<double> v = parseFinite(*readout);
+                        if (!v) throw Error("--readout-time: '" + *readout + "' is not a number of seconds or auto");
+                        o->readoutTime = *v;
                       }
                     }
                     o->allowKeyframes = yesNo("--allow-keyframes", *allowKf);

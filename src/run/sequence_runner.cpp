@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <numeric>
 #include <iomanip>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -187,7 +187,6 @@ RunSummary runSequence(const RunOptions& o) {
   s.interpolator = ic.interpolator;
   s.interpolationScale = ic.interpolatorOptions.flowWorkScale;
   s.beta = ic.scheduler.threshold.beta;
-  s.readoutTime = settings.readoutTime;
   s.readoutEstimated = readoutAuto;
   s.fitInterval = ic.scheduler.fitFrameInterval;
   double interpMs = 0;
