@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "util/error.hpp"
 
 #include <sys/wait.h>
@@ -11,6 +13,7 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -34,6 +37,15 @@ TempDir::~TempDir() {
 }
 
 CommandResult runCli(const std::string& args) { return runShell(std::string("'") + INTERPSLAM_CLI + "' " + args); }
+
+double evalAteRmse(const fs::path& groundTruth, const fs::path& trajectory) {
+  const CommandResult e = runCli("eval '" + groundTruth.string() + "' '" + trajectory.string() + "' --json");
+  if (e.exitCode != 0) {
+    ADD_FAILURE() << "eval exited " << e.exitCode << ": " << e.output;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return nlohmann::json::parse(e.output)["rmse"].get<double>();
+}
 
 CommandResult runShell(const std::string& command) {
   const std::string cmd = command + " 2>&1";

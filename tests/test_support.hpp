@@ -32,6 +32,10 @@ void expectOneLineError(const CommandResult& r, const std::string& mustContain, 
 // Runs a shell command line (sh -c) with " 2>&1" appended: stdout and stderr together.
 CommandResult runShell(const std::string& command);
 
+// `interpslam eval GROUNDTRUTH TRAJECTORY --json`'s ATE rmse (m); a failed eval is a test failure
+// (its output printed) and NaN, which fails every comparison after it.
+double evalAteRmse(const std::filesystem::path& groundTruth, const std::filesystem::path& trajectory);
+
 void writeText(const std::filesystem::path& path, const std::string& text);
 std::string readText(const std::filesystem::path& path);
 

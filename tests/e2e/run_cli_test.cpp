@@ -825,10 +825,7 @@ TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter
     auto j = nlohmann::json::parse(readText(out / "stats.json"));
     EXPECT_DOUBLE_EQ(j["readout_time"].get<double>(), corrected ? 0.025 : 0.0);
     EXPECT_EQ(j["tracked"], 90);
-    auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
-                    "' --json");
-    ASSERT_EQ(e.exitCode, 0) << e.output;
-    ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
+    ate[corrected] = evalAteRmse(seq / "groundtruth.txt", out / "trajectory.txt");
   }
   EXPECT_LT(ate[1], 0.85 * ate[0]) << "corrected " << ate[1] << " m, uncorrected " << ate[0] << " m";
   // settings that say nothing of the shutter
@@ -852,9 +849,7 @@ TEST(RunCliRollingShutter, CorrectingTheReadoutTracksARollingShutterRenderBetter
     EXPECT_LT(j["readout_time"].get<double>(), 0.035) << flag;
     ASSERT_GE(j["readout_trace"].size(), 3u);  // a step every 10 frames that turn fast enough
     EXPECT_DOUBLE_EQ(j["readout_trace"].back()[1].get<double>(), j["readout_time"].get<double>());
-    auto e = runCli("eval '" + (seq / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
-    ASSERT_EQ(e.exitCode, 0) << e.output;
-    EXPECT_LT(nlohmann::json::parse(e.output)["rmse"].get<double>(), 0.9 * ate[0]) << flag;
+    EXPECT_LT(evalAteRmse(seq / "groundtruth.txt", out / "trajectory.txt"), 0.9 * ate[0]) << flag;
   }
   {
     // a monocular run of the same settings takes a global shutter unless told auto

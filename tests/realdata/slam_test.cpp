@@ -246,10 +246,7 @@ TEST(RealDataSlam, TumRpyRgbdRollingShutterCorrectionHalvesTheError) {
                           "' --out '" + out.string() + "' --interp off --sequential --quiet --readout-time " +
                           (corrected ? "0.02" : "0"));
     ASSERT_EQ(r.exitCode, 0) << r.output;
-    auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() +
-                          "' --json");
-    ASSERT_EQ(e.exitCode, 0) << e.output;
-    ate[corrected] = nlohmann::json::parse(e.output)["rmse"].get<double>();
+    ate[corrected] = test::evalAteRmse(d / "groundtruth.txt", out / "trajectory.txt");
   }
   std::printf("tum-fr1-rpy-a RGB-D off: ATE %.4f m corrected for a 20 ms readout, %.4f m uncorrected\n", ate[1], ate[0]);
   EXPECT_LT(ate[1], 0.6 * ate[0]);
@@ -264,9 +261,7 @@ TEST(RealDataSlam, TumRpyRgbdRollingShutterCorrectionHalvesTheError) {
   EXPECT_TRUE(stats["readout_estimated"].get<bool>());
   EXPECT_GT(stats["readout_time"].get<double>(), 0.015);
   EXPECT_LT(stats["readout_time"].get<double>(), 0.035);
-  auto e = test::runCli("eval '" + (d / "groundtruth.txt").string() + "' '" + (out / "trajectory.txt").string() + "' --json");
-  ASSERT_EQ(e.exitCode, 0) << e.output;
-  const double estimated = nlohmann::json::parse(e.output)["rmse"].get<double>();
+  const double estimated = test::evalAteRmse(d / "groundtruth.txt", out / "trajectory.txt");
   std::printf("tum-fr1-rpy-a RGB-D off, readout estimated: %.1f ms, ATE %.4f m\n",
               1000 * stats["readout_time"].get<double>(), estimated);
   EXPECT_LT(estimated, 0.9 * ate[0]);
